@@ -1,0 +1,1 @@
+"""Mesoscopic gradient-dynamics model (sec:mesomodel-summ): energy, equilibria and branches."""

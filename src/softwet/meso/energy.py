@@ -1,0 +1,249 @@
+"""The discrete free energy of the mesoscopic model, written once (eq:thinfilm).
+
+F[h, xi, u] = F_cap + F_wet + F_el with
+  F_cap = int m(h' + xi') gamma_LV + m(xi') gamma_SL(lam) dx       (eq:fcapbis)
+  F_wet = int m(xi') f(h, lam) dx                                  (eq:fwet, eq:fhlambda)
+  F_el  = int kappa/2 [xi^2 + (u - u'_inf x)^2] dx                 (eq:winklerstretch)
+  lam   = m(xi') / (1 - u')                                        (eq:stretch)
+with m(z) = sqrt(1 + z^2) (full curvature) or m(z) = 1 + z^2/2 (long wave, app-longwave).
+
+Discretisation: h, xi, u piecewise linear on a 1D mesh. Slopes and lam are constant per element;
+f is integrated with the trapezoidal rule inside each element and the Winkler term with nodal
+(lumped) quadrature, the same weights that define the liquid volume. The element density phi and
+the nodal density psi are sympy expressions built from softwet.physics; their gradients,
+Hessians and parameter derivatives are generated symbolically, so the discrete equations are the
+exact derivatives of this one discrete energy (eq:varimeso-h .. eq:varimeso-u in the continuum).
+Degrees of freedom are interleaved per node, (h_i, xi_i, u_i), so the Hessian is banded (5, 5).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache
+from typing import Any
+
+import numpy as np
+import sympy as sp
+
+from softwet.physics import surface, wetting
+
+#: Parameters of the discrete energy, in the order the generated functions take them.
+PARAMS = ("gamma_LV", "gamma_SL0", "gamma_SL1", "dgamma1", "cos_theta_Y0", "h_a", "kappa", "du_inf")
+NFIELD = 3
+BANDS = (2 * NFIELD - 1, 2 * NFIELD - 1)  # lower and upper bandwidth of the Hessian
+
+_ELOC = sp.symbols("p q v hA hB", real=True)  # h', xi', u' and the two nodal h of an element
+_NLOC = sp.symbols("xi u x", real=True)
+_PSYM = sp.symbols(PARAMS, real=True)
+
+
+def _metric(z: Any, long_wave: bool) -> Any:
+    return 1 + z**2 / 2 if long_wave else sp.sqrt(1 + z**2)
+
+
+def _densities(long_wave: bool) -> tuple[dict, sp.Expr]:
+    """Element density parts (per unit length) and the nodal Winkler density."""
+    p, q, v, hA, hB = _ELOC
+    xi, u, x = _NLOC
+    gLV, gSL0, gSL1, dg1, c0, h_a, kappa, du_inf = _PSYM
+    mq = _metric(q, long_wave)
+    lam = mq / (1 - v)  # eq:stretch (eq:stretch-approx in the long-wave version)
+    fbar = (wetting.f(hA, lam, h_a, gLV, c0, dg1, sp) + wetting.f(hB, lam, h_a, gLV, c0, dg1, sp)) / 2
+    parts = {
+        "LV": gLV * _metric(p + q, long_wave),
+        "SL": mq * surface.gamma(lam, gSL0, gSL1, sp),
+        "wet": mq * fbar,
+    }
+    psi = kappa / 2 * (xi**2 + (u - du_inf * x) ** 2)
+    return parts, psi
+
+
+def _vectorise(fun):
+    def call(*args):
+        shape = np.broadcast(*args[:5]).shape
+        return [np.broadcast_to(np.asarray(r, dtype=float), shape) for r in fun(*args)]
+    return call
+
+
+@cache
+def _generated(long_wave: bool) -> dict:
+    parts, psi = _densities(long_wave)
+    phi = sum(parts.values())
+    grad = [sp.diff(phi, a) for a in _ELOC]
+    hess = [sp.diff(grad[i], _ELOC[j]) for i in range(5) for j in range(5)]
+    eargs = (*_ELOC, *_PSYM)
+    nargs = (*_NLOC, *_PSYM)
+    lamb = dict(modules="numpy", cse=True)
+    out = {
+        "parts": {k: _vectorise(sp.lambdify(eargs, [e], **lamb)) for k, e in parts.items()},
+        "grad_hess": _vectorise(sp.lambdify(eargs, grad + hess, **lamb)),
+        "grad": _vectorise(sp.lambdify(eargs, grad, **lamb)),
+        "psi": _vectorise(sp.lambdify(nargs, [psi], **lamb)),
+        "psi_grad": _vectorise(sp.lambdify(nargs, [sp.diff(psi, a) for a in _NLOC[:2]], **lamb)),
+        "psi_hess": _vectorise(sp.lambdify(
+            nargs, [sp.diff(psi, a, b) for a in _NLOC[:2] for b in _NLOC[:2]], **lamb)),
+        "psi_grad_x": _vectorise(sp.lambdify(
+            nargs, [sp.diff(psi, a, _NLOC[2]) for a in _NLOC[:2]], **lamb)),
+        "dgrad": {}, "dpsi_grad": {},
+    }
+    for k, s in zip(PARAMS, _PSYM, strict=True):
+        out["dgrad"][k] = _vectorise(sp.lambdify(eargs, [sp.diff(gi, s) for gi in grad], **lamb))
+        out["dpsi_grad"][k] = _vectorise(sp.lambdify(
+            nargs, [sp.diff(psi, a, s) for a in _NLOC[:2]], **lamb))
+    return out
+
+
+def lam_of(xi_slope: Any, u_slope: Any, long_wave: bool) -> Any:
+    """Stretch of eq:stretch (or eq:stretch-approx), numerically, for diagnostics."""
+    mq = 1 + xi_slope**2 / 2 if long_wave else np.sqrt(1 + xi_slope**2)
+    return mq / (1 - u_slope)
+
+
+def nodal_weights(x: np.ndarray) -> np.ndarray:
+    """Trapezoidal (lumped) quadrature weights; sum(w * h) is the discrete liquid volume."""
+    dx = np.diff(x)
+    w = np.zeros_like(x)
+    w[:-1] += dx / 2
+    w[1:] += dx / 2
+    return w
+
+
+@dataclass(frozen=True)
+class MesoEnergy:
+    """Discrete energy on a mesh ``x`` (nodes), as functions of the interleaved dof vector."""
+
+    x: np.ndarray
+    long_wave: bool = False
+
+    @property
+    def n(self) -> int:
+        return self.x.size
+
+    @property
+    def dx(self) -> np.ndarray:
+        return np.diff(self.x)
+
+    @property
+    def weights(self) -> np.ndarray:
+        return nodal_weights(self.x)
+
+    def _locals(self, y: np.ndarray) -> tuple:
+        z = y.reshape(-1, NFIELD)
+        dx = self.dx
+        d = np.diff(z, axis=0) / dx[:, None]
+        return (d[:, 0], d[:, 1], d[:, 2], z[:-1, 0], z[1:, 0]), z
+
+    def _B(self) -> np.ndarray:
+        """Map from an element's 6 dofs to its locals (p, q, v, hA, hB)."""
+        ne = self.n - 1
+        B = np.zeros((ne, 5, 2 * NFIELD))
+        inv = 1 / self.dx
+        for k in range(3):  # slopes of h, xi, u
+            B[:, k, k] = -inv
+            B[:, k, NFIELD + k] = inv
+        B[:, 3, 0] = 1.0
+        B[:, 4, NFIELD] = 1.0
+        return B
+
+    def parts(self, y: np.ndarray, par: dict) -> dict[str, float]:
+        """Energy parts: LV, SL (capillary), wet (wetting) and el (Winkler)."""
+        gen = _generated(self.long_wave)
+        loc, z = self._locals(y)
+        pv = [par[k] for k in PARAMS]
+        out = {k: float(np.dot(self.dx, f(*loc, *pv)[0])) for k, f in gen["parts"].items()}
+        out["el"] = float(np.dot(self.weights, gen["psi"](z[:, 1], z[:, 2], self.x, *pv)[0]))
+        return out
+
+    def value(self, y: np.ndarray, par: dict) -> float:
+        return sum(self.parts(y, par).values())
+
+    def gradient(self, y: np.ndarray, par: dict) -> np.ndarray:
+        gen = _generated(self.long_wave)
+        loc, z = self._locals(y)
+        pv = [par[k] for k in PARAMS]
+        ge = np.stack(gen["grad"](*loc, *pv), axis=1)
+        return self._assemble_grad(ge, z, gen["psi_grad"](z[:, 1], z[:, 2], self.x, *pv))
+
+    def _assemble_grad(self, ge: np.ndarray, z: np.ndarray, gpsi: list) -> np.ndarray:
+        el = np.einsum("e,eai,ea->ei", self.dx, self._B(), ge)
+        G = np.zeros((self.n, NFIELD))
+        G[:-1] += el[:, :NFIELD]
+        G[1:] += el[:, NFIELD:]
+        w = self.weights
+        G[:, 1] += w * gpsi[0]
+        G[:, 2] += w * gpsi[1]
+        return G.ravel()
+
+    def gradient_and_hessian(self, y: np.ndarray, par: dict) -> tuple[np.ndarray, np.ndarray]:
+        """Gradient and Hessian in LAPACK banded storage ab[u + i - j, j] = H[i, j], (l, u) = BANDS."""
+        gen = _generated(self.long_wave)
+        loc, z = self._locals(y)
+        pv = [par[k] for k in PARAMS]
+        res = gen["grad_hess"](*loc, *pv)
+        ge = np.stack(res[:5], axis=1)
+        he = np.stack(res[5:], axis=1).reshape(-1, 5, 5)
+        w = self.weights
+        G = self._assemble_grad(ge, z, gen["psi_grad"](z[:, 1], z[:, 2], self.x, *pv))
+        B = self._B()
+        Ke = np.einsum("e,eai,eab,ebj->eij", self.dx, B, he, B)
+        l, u = BANDS
+        N = self.n * NFIELD
+        ab = np.zeros((l + u + 1, N))
+        base = NFIELD * np.arange(self.n - 1)
+        for a in range(2 * NFIELD):
+            for b in range(2 * NFIELD):
+                ab[u + a - b, base + b] += Ke[:, a, b]
+        hp = gen["psi_hess"](z[:, 1], z[:, 2], self.x, *pv)
+        node = NFIELD * np.arange(self.n)
+        for a in range(2):
+            for b in range(2):
+                ab[u + a - b, node + 1 + b] += w * hp[2 * a + b]
+        return G, ab
+
+    def dgradient_dilation(self, y: np.ndarray, par: dict) -> np.ndarray:
+        """d/de of the gradient when the mesh is dilated, x -> (1 + e) x, at e = 0.
+
+        Element part: E_e = dx phi(loc) with slopes ~ 1/dx, so d/de [dx B^T grad phi] =
+        dx B_v^T grad phi + dx B^T H_phi dloc/de, dloc/de = (-p, -q, -v, 0, 0); nodal part:
+        d/de [w grad psi(x)] = w grad psi + w x d(grad psi)/dx.
+        """
+        gen = _generated(self.long_wave)
+        loc, z = self._locals(y)
+        pv = [par[k] for k in PARAMS]
+        res = gen["grad_hess"](*loc, *pv)
+        ge = np.stack(res[:5], axis=1)
+        he = np.stack(res[5:], axis=1).reshape(-1, 5, 5)
+        B = self._B()
+        Bv = np.zeros_like(B)
+        Bv[:, 3:] = B[:, 3:]
+        dloc = np.stack([-loc[0], -loc[1], -loc[2], 0 * loc[0], 0 * loc[0]], axis=1)
+        el = np.einsum("e,eai,ea->ei", self.dx, Bv, ge) + np.einsum(
+            "e,eai,eab,eb->ei", self.dx, B, he, dloc)
+        G = np.zeros((self.n, NFIELD))
+        G[:-1] += el[:, :NFIELD]
+        G[1:] += el[:, NFIELD:]
+        w = self.weights
+        gp = gen["psi_grad"](z[:, 1], z[:, 2], self.x, *pv)
+        gx = gen["psi_grad_x"](z[:, 1], z[:, 2], self.x, *pv)
+        G[:, 1] += w * (gp[0] + self.x * gx[0])
+        G[:, 2] += w * (gp[1] + self.x * gx[1])
+        return G.ravel()
+
+    def dgradient(self, y: np.ndarray, par: dict, name: str) -> np.ndarray:
+        """Exact derivative of the gradient with respect to the energy parameter ``name``."""
+        gen = _generated(self.long_wave)
+        loc, z = self._locals(y)
+        pv = [par[k] for k in PARAMS]
+        ge = np.stack(gen["dgrad"][name](*loc, *pv), axis=1)
+        return self._assemble_grad(ge, z, gen["dpsi_grad"][name](z[:, 1], z[:, 2], self.x, *pv))
+
+
+def banded_to_dense(ab: np.ndarray, bands: tuple[int, int] = BANDS) -> np.ndarray:
+    """Dense copy of a banded matrix (for tests and small problems only)."""
+    l, u = bands
+    N = ab.shape[1]
+    A = np.zeros((N, N))
+    for i in range(N):
+        for j in range(max(0, i - l), min(N, i + u + 1)):
+            A[i, j] = ab[u + i - j, j]
+    return A

@@ -1,0 +1,88 @@
+"""Graded 1D meshes for the mesoscopic model.
+
+The spacing is ``dx_cl * h_a`` in a window of half-width ``window * h_a`` around each contact line
+(the contact-line region has width ~ h_a / tan theta) and grows linearly with the distance d from
+the window, ``dx_cl h_a + growth * d``, capped at ``dx_max``. Spacing proportional to distance
+resolves every scale that decays away from the contact line (the ridge, of width ell_ec, and the
+drop, of size r) with ~1/growth nodes per e-fold, without wasting nodes far away. The half-length
+of the domain is max(L_min r, r + L_ell ell_ec): in the soft regime the substrate relaxes over
+lengths of order ell_ec. Convergence criterion (docs/meso.md): theta_L changes by < 0.01 deg when
+all spacings are halved (``refined()``) and when the domain is doubled.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from softwet.errors import ParameterError
+
+
+@dataclass(frozen=True)
+class MeshOptions:
+    """Mesh grading; lengths in units of h_a (dx_cl, window) or of the drop (dx_max, L_*)."""
+
+    dx_cl: float = 0.25
+    window: float = 40.0
+    growth: float = 0.05
+    dx_max: float = 0.25
+    L_min: float = 3.0
+    L_ell: float = 15.0
+    max_dilation: float = 0.05  # remesh when the mesh has been stretched by more than this
+
+    def __post_init__(self) -> None:
+        for name in ("dx_cl", "window", "growth", "dx_max", "L_min", "L_ell", "max_dilation"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise ParameterError(f"mesh.{name}", v, "a finite value > 0")
+        if self.growth > 0.5:
+            raise ParameterError("mesh.growth", self.growth, "0 < growth <= 0.5")
+        if self.L_min <= 1.2:
+            raise ParameterError("mesh.L_min", self.L_min, "L_min > 1.2 (domain beyond the drop)")
+
+    def refined(self, factor: float = 2.0) -> MeshOptions:
+        """All spacings divided by ``factor``."""
+        return replace(self, dx_cl=self.dx_cl / factor, growth=self.growth / factor,
+                       dx_max=self.dx_max / factor)
+
+    def domain_length(self, r: float, ell_ec: float) -> float:
+        return max(self.L_min * r, r + self.L_ell * ell_ec)
+
+
+def graded_mesh(r_cl: float, h_a: float, ell_ec: float, opts: MeshOptions,
+                full: bool = False, L: float | None = None) -> tuple[np.ndarray, int]:
+    """Nodes on [0, L] (or the mirrored [-L, L] if ``full``) graded around a node at x = r_cl.
+
+    Returns the nodes and the index of the contact-line node (the right one if ``full``).
+    """
+    L = opts.domain_length(r_cl, ell_ec) if L is None else L
+    if not 0 < r_cl < L:
+        raise ParameterError("r_cl", r_cl, f"0 < r_cl < L = {L:g}")
+    fine, half = opts.dx_cl * h_a, opts.window * h_a
+    dx_max = max(opts.dx_max * max(1.0, ell_ec / r_cl) * r_cl, fine)
+
+    def spacing(x: float) -> float:
+        d = max(abs(x - r_cl) - half, 0.0)
+        return min(fine + opts.growth * d, dx_max)
+
+    def march(x: float, end: float) -> list[float]:
+        sign = 1.0 if end > x else -1.0
+        out = []
+        while True:
+            s = spacing(x)
+            s = min(s, spacing(x + sign * s))  # do not overshoot into a finer zone
+            if sign * (end - x) <= 1.5 * s:
+                break
+            x += sign * s
+            out.append(x)
+        out.append(end)
+        return out
+
+    left = march(r_cl, 0.0)[::-1]
+    xh = np.asarray(left + [r_cl] + march(r_cl, L))
+    i_cl = len(left)
+    if full:
+        return np.concatenate([-xh[:0:-1], xh]), i_cl + xh.size - 1
+    return xh, i_cl

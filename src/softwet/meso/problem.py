@@ -1,0 +1,202 @@
+"""The equilibrium equations of the mesoscopic model on one (dilating) mesh.
+
+Unknowns z = (y, P[, Q], a): y the interleaved nodal (h, xi, u) on the nodes x = a X of a
+reference mesh X, P the Laplace pressure (multiplier of the volume), Q the multiplier of the
+centre condition (full domain only; the translation mode, zero at equilibrium) and a the
+dilation of the mesh. The equations are
+  dF/dy - P dV/dy [- Q dC/dy] = 0,  V(y, a) = volume,  [C(y, a) = 0],  h(a X_pin) = h_pin,
+with V = sum w (h - h_a) the liquid volume and C = sum w x (h - h_a). The last equation pins the
+contact line to the node X_pin of the reference mesh, in the middle of its fine window: when the
+contact line moves, the mesh stretches with it instead of the profile sliding through the mesh,
+which keeps Newton's method in its quadratic regime (a thin-film contact line is a steep front).
+Dirichlet rows u = u'_inf x at the domain ends (u = 0 on the symmetry axis) replace their
+equations. On the half domain [0, L] the energy and volume are those of half the drop.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from softwet.meso.energy import BANDS, NFIELD, MesoEnergy, nodal_weights
+from softwet.meso.params import MesoParams, cap_half_width
+from softwet.meso.solver import Bordered
+
+#: continuation parameters (ell_ec on a log scale)
+CONTINUATION_PARAMS = ("ell_ec", "lam_inf", "gamma_SV1", "volume")
+#: film height that marks the contact line, in units of h_a
+H_PIN = 2.0
+
+
+@dataclass
+class MesoProblem:
+    params: MesoParams
+    X: np.ndarray
+    i_pin: int
+    symmetric: bool = True
+
+    def __post_init__(self) -> None:
+        self.par = self.params.energy_params()
+        self.n = self.X.size
+        self.N = NFIELD * self.n
+        self.W = nodal_weights(self.X)
+        self.k = 3 if not self.symmetric else 2  # multipliers (P[, Q]) and the dilation a
+        self.dirichlet = np.array([NFIELD - 1, self.N - 1])  # u at both ends of the domain
+        self.free = np.ones(self.N, bool)
+        self.free[self.dirichlet] = False
+        self.h_pin = H_PIN * self.params.h_a
+
+    # -- bookkeeping ----------------------------------------------------------------------------
+    @property
+    def volume_target(self) -> float:
+        v = self.params.volume_value
+        return v / 2 if self.symmetric else v
+
+    @property
+    def multiplicity(self) -> int:
+        """Factor from the computed domain to the whole drop."""
+        return 2 if self.symmetric else 1
+
+    def x_of(self, z: np.ndarray) -> np.ndarray:
+        return z[-1] * self.X
+
+    def energy_of(self, z: np.ndarray) -> MesoEnergy:
+        return MesoEnergy(self.x_of(z), self.params.long_wave)
+
+    def fields(self, z: np.ndarray) -> np.ndarray:
+        return z[: self.N].reshape(-1, NFIELD)
+
+    @property
+    def pressure_index(self) -> int:
+        return self.N
+
+    # -- states ---------------------------------------------------------------------------------
+    def cap_state(self, theta_deg: float | None = None) -> np.ndarray:
+        """Circular cap on a flat prestretched substrate, edge at the pin node, Laplace pressure."""
+        p = self.params
+        th = math.radians(p.theta_Y_inf if theta_deg is None else theta_deg)
+        r = self.X[self.i_pin] if self.symmetric else abs(self.X[self.i_pin])
+        Rc = r / math.sin(th)
+        cap = np.sqrt(np.maximum(Rc**2 - self.X**2, 0.0)) - Rc * math.cos(th)
+        s = p.h_a / math.log(2.0)  # smooth corner, h = h_pin at the edge
+        z = np.zeros(self.N + self.k)
+        f = self.fields(z)
+        f[:, 0] = p.h_a + (H_PIN - 1) * s * np.logaddexp(0.0, cap / s)
+        f[:, 2] = p.surface.du_inf * self.X
+        z[self.N] = p.surface.gamma_LV * math.sin(th) / r
+        z[-1] = 1.0
+        return z
+
+    def interpolate(self, other: MesoProblem, z: np.ndarray) -> np.ndarray:
+        """State ``z`` of ``other`` carried onto this mesh (a = 1); far field beyond its end."""
+        f = other.fields(z)
+        xo = other.x_of(z)
+        out = np.zeros(self.N + self.k)
+        g = self.fields(out)
+        du = self.params.surface.du_inf
+        h_a = self.params.h_a
+        g[:, 0] = np.interp(self.X, xo, f[:, 0], left=h_a, right=h_a)
+        g[:, 1] = np.interp(self.X, xo, f[:, 1], left=0.0, right=0.0)
+        g[:, 2] = np.interp(self.X, xo, f[:, 2] - du * xo, left=0.0, right=0.0) + du * self.X
+        out[self.N] = z[other.N]
+        out[-1] = 1.0
+        return out
+
+    def admissible(self, z: np.ndarray) -> bool:
+        f = self.fields(z)
+        if not np.all(np.isfinite(z)) or z[-1] <= 0 or np.any(f[:, 0] <= 0):
+            return False
+        return bool(np.all(np.diff(self.X) * z[-1] - np.diff(f[:, 2]) > 0))
+
+    # -- equations ------------------------------------------------------------------------------
+    def _constraints(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Constraint gradients (rows, on y), values minus targets, and derivatives in a."""
+        a = z[-1]
+        hx = self.fields(z)[:, 0] - self.params.h_a
+        rows = np.zeros((self.k, self.N))
+        rows[0, 0::NFIELD] = a * self.W
+        vals = [a * np.dot(self.W, hx) - self.volume_target]
+        da = [np.dot(self.W, hx)]
+        if not self.symmetric:
+            WX = self.W * self.X
+            rows[1, 0::NFIELD] = a**2 * WX
+            vals.append(a**2 * np.dot(WX, hx))
+            da.append(2 * a * np.dot(WX, hx))
+        rows[-1, NFIELD * self.i_pin] = 1.0
+        vals.append(self.fields(z)[self.i_pin, 0] - self.h_pin)
+        da.append(0.0)
+        return rows, np.array(vals), np.array(da)
+
+    def residual_jacobian(self, z: np.ndarray) -> tuple[np.ndarray, Bordered]:
+        y, a = z[: self.N], z[-1]
+        mult = z[self.N: -1]
+        E = self.energy_of(z)
+        G, ab = E.gradient_and_hessian(y, self.par)
+        rows, vals, dvals = self._constraints(z)
+        m = rows.shape[0] - 1  # number of multipliers
+        G = G - rows[:m].T @ mult
+        R = np.concatenate([G, vals])
+        B = np.zeros((self.N, self.k))
+        B[:, :m] = -rows[:m].T
+        col_a = E.dgradient_dilation(y, self.par) / a
+        # multiplier terms: rows scale with a (volume) and a^2 (centre)
+        col_a -= rows[0] / a * mult[0]
+        if m > 1:
+            col_a -= 2 * rows[1] / a * mult[1]
+        B[:, -1] = col_a
+        l, u = BANDS
+        du = self.params.surface.du_inf
+        for i, Xd in zip(self.dirichlet, self.X[[0, -1]], strict=True):
+            R[i] = y[i] - du * a * Xd
+            B[i] = 0.0
+            B[i, -1] = -du * Xd
+            j = np.arange(max(0, i - l), min(self.N, i + u + 1))
+            ab[u + i - j, j] = 0.0
+            ab[u, i] = 1.0
+        D = np.zeros((self.k, self.k))
+        D[:, -1] = dvals
+        return R, Bordered(ab, BANDS, B, rows, D)
+
+    def residual(self, z: np.ndarray) -> np.ndarray:
+        return self.residual_jacobian(z)[0]
+
+    def scale(self, z: np.ndarray) -> np.ndarray:
+        """Residual scaling: pointwise variations dF/dy_i / w_i in units of gamma_LV, Dirichlet
+        rows as they are, constraints relative to the volume and h_a."""
+        w3 = np.repeat(z[-1] * self.W, NFIELD) * self.params.surface.gamma_LV
+        s = np.where(self.free, 1 / w3, 1.0)
+        c = np.full(self.k, 1 / self.params.volume_value)
+        c[-1] = 1 / self.params.h_a
+        return np.concatenate([s, c])
+
+    def dresidual(self, z: np.ndarray, name: str) -> np.ndarray:
+        """Exact derivative of the residual with respect to a continuation parameter.
+
+        ``ell_ec`` is taken on a log scale (d/d log ell_ec).
+        """
+        y = z[: self.N]
+        E = self.energy_of(z)
+        s = self.params.surface
+        out = np.zeros_like(z)
+        if name == "ell_ec":
+            out[: self.N] = -2 * self.par["kappa"] * E.dgradient(y, self.par, "kappa")
+        elif name == "lam_inf":
+            dd = 1 / s.lam_inf**2
+            out[: self.N] = dd * E.dgradient(y, self.par, "du_inf")
+        elif name == "gamma_SV1":
+            out[: self.N] = E.dgradient(y, self.par, "dgamma1")
+        elif name == "volume":
+            out[self.N] = -1.0 / self.multiplicity
+        else:
+            raise ValueError(f"unknown continuation parameter {name!r}; "
+                             f"choose from {CONTINUATION_PARAMS}")
+        out[self.dirichlet] = 0.0
+        if name == "lam_inf":
+            out[self.dirichlet] = -dd * self.x_of(z)[[0, -1]]
+        return out
+
+
+def initial_radius(params: MesoParams) -> float:
+    return cap_half_width(params.volume_value, math.radians(params.theta_Y_inf))

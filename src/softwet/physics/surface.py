@@ -1,0 +1,216 @@
+"""Stretch-dependent solid surface energies (sec:Seffect).
+
+gamma(lam) = gamma^0 + gamma^1 g(lam) with g(lam) = lam - 1 - log(lam)   (eq:rheology,
+eq:gammaslmacro, eq:gammasvmacro); surface tension Upsilon = gamma + lam dgamma/dlam (eq:surftens);
+surface-chemical potential mu = lam^2 dgamma/dlam = gamma^1 lam (lam - 1) (eq:mu, eq:gammamu).
+
+The scalar functions take an optional array namespace ``xp`` (numpy or sympy) so that the discrete
+energies of the models are built symbolically from exactly these expressions.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from softwet.errors import ParameterError
+
+#: Below this stretch lam * gamma(lam) is no longer convex: d2/dlam2 [lam gamma] = gamma^1 (2 - 1/lam).
+LAM_CONVEX_MIN = 0.5
+
+
+def g(lam: Any, xp: Any = np) -> Any:
+    """Shuttleworth function g(lam) = lam - 1 - log(lam), minimal (zero) at lam = 1 (eq:rheology)."""
+    return lam - 1 - xp.log(lam)
+
+
+def dg(lam: Any) -> Any:
+    """dg/dlam = 1 - 1/lam."""
+    return 1 - 1 / lam
+
+
+def d2g(lam: Any) -> Any:
+    """d2g/dlam2 = 1/lam^2."""
+    return 1 / lam**2
+
+
+def gamma(lam: Any, gamma0: Any, gamma1: Any, xp: Any = np) -> Any:
+    """Surface energy per current length, gamma0 + gamma1 g(lam) (eq:gammaslmacro, eq:gammasvmacro)."""
+    return gamma0 + gamma1 * g(lam, xp)
+
+
+def upsilon(lam: Any, gamma0: Any, gamma1: Any) -> Any:
+    """Surface tension gamma + lam dgamma/dlam = gamma0 + gamma1 [2 (lam-1) - log lam] (eq:surftens)."""
+    return gamma(lam, gamma0, gamma1) + lam * gamma1 * dg(lam)
+
+
+def mu(lam: Any, gamma1: Any) -> Any:
+    """Surface-chemical potential lam^2 dgamma/dlam = gamma1 lam (lam - 1) (eq:mu, eq:gammamu)."""
+    return lam**2 * gamma1 * dg(lam)
+
+
+def _positive(name: str, value: float) -> None:
+    if not (math.isfinite(value) and value > 0):
+        raise ParameterError(name, value, "a finite value > 0")
+
+
+def _nonnegative(name: str, value: float) -> None:
+    if not (math.isfinite(value) and value >= 0):
+        raise ParameterError(name, value, "a finite value >= 0",
+                             "a negative Shuttleworth coefficient makes lam*gamma(lam) non-convex")
+
+
+@dataclass(frozen=True)
+class SurfaceEnergies:
+    """Surface energies of the liquid-vapour, solid-liquid and solid-vapour interfaces.
+
+    gamma_SV^0 follows from Young's law at lam = 1 (eq:Youngzero) when ``theta_Y0`` (degrees) is
+    given; pass ``gamma_SV0`` instead to set it directly. ``lam_inf`` is the imposed prestretch.
+    Defaults are those of fig:transition (b): theta_Y^0 = 21.06 deg, gamma_SL^1 = gamma_SV^1 =
+    gamma_SL^0 = gamma_LV / 3 (gamma_SL^0 is not stated in the paper; 1/3 reproduces its soft-limit
+    angles, see docs).
+    """
+
+    gamma_LV: float = 1.0
+    gamma_SL0: float = 1.0 / 3.0
+    gamma_SL1: float = 1.0 / 3.0
+    gamma_SV1: float = 1.0 / 3.0
+    theta_Y0: float | None = 21.06
+    gamma_SV0: float | None = None
+    lam_inf: float = 1.0
+
+    def __post_init__(self) -> None:
+        _positive("gamma_LV", self.gamma_LV)
+        _positive("gamma_SL0", self.gamma_SL0)
+        _nonnegative("gamma_SL1", self.gamma_SL1)
+        _nonnegative("gamma_SV1", self.gamma_SV1)
+        if (self.theta_Y0 is None) == (self.gamma_SV0 is None):
+            raise ParameterError("theta_Y0/gamma_SV0", (self.theta_Y0, self.gamma_SV0),
+                                 "exactly one of theta_Y0 and gamma_SV0")
+        if self.theta_Y0 is not None and not (0 < self.theta_Y0 < 180):
+            raise ParameterError("theta_Y0", self.theta_Y0, "0 < theta_Y0 < 180 degrees",
+                                 "partial wetting")
+        if self.gamma_SV0 is not None:
+            _positive("gamma_SV0", self.gamma_SV0)
+        if not (math.isfinite(self.lam_inf) and self.lam_inf > LAM_CONVEX_MIN):
+            raise ParameterError("lam_inf", self.lam_inf, f"lam_inf > {LAM_CONVEX_MIN}",
+                                 "lam*gamma(lam) is convex only for lam > 1/2")
+        if self.gamma_SV0_value <= 0:
+            raise ParameterError("theta_Y0", self.theta_Y0, "a Young angle with gamma_SV^0 > 0",
+                                 f"gamma_SV^0 = gamma_SL^0 + gamma_LV cos theta_Y^0 = "
+                                 f"{self.gamma_SV0_value:.4g}")
+        self.check_stretch(self.lam_inf, "lam_inf")
+
+    # -- derived quantities -------------------------------------------------------------------
+    @property
+    def gamma_SV0_value(self) -> float:
+        """gamma_SV^0 = gamma_SL^0 + gamma_LV cos theta_Y^0 (eq:Youngzero)."""
+        if self.gamma_SV0 is not None:
+            return float(self.gamma_SV0)
+        return self.gamma_SL0 + self.gamma_LV * math.cos(math.radians(self.theta_Y0))
+
+    @property
+    def cos_theta_Y0(self) -> float:
+        return (self.gamma_SV0_value - self.gamma_SL0) / self.gamma_LV
+
+    @property
+    def theta_Y0_deg(self) -> float:
+        return math.degrees(math.acos(self.cos_theta_Y0))
+
+    @property
+    def dgamma1(self) -> float:
+        """Shuttleworth asymmetry gamma_SV^1 - gamma_SL^1."""
+        return self.gamma_SV1 - self.gamma_SL1
+
+    @property
+    def du_inf(self) -> float:
+        """u'_inf with lam_inf = 1 / (1 - u'_inf) (eq:winklerstretch)."""
+        return 1.0 - 1.0 / self.lam_inf
+
+    def with_(self, **changes: Any) -> SurfaceEnergies:
+        """A copy with some fields changed (validated anew)."""
+        return replace(self, **changes)
+
+    # -- constitutive relations ----------------------------------------------------------------
+    def gamma_SL(self, lam: Any) -> Any:
+        return gamma(lam, self.gamma_SL0, self.gamma_SL1)
+
+    def gamma_SV(self, lam: Any) -> Any:
+        return gamma(lam, self.gamma_SV0_value, self.gamma_SV1)
+
+    def Upsilon_SL(self, lam: Any) -> Any:
+        return upsilon(lam, self.gamma_SL0, self.gamma_SL1)
+
+    def Upsilon_SV(self, lam: Any) -> Any:
+        return upsilon(lam, self.gamma_SV0_value, self.gamma_SV1)
+
+    def mu_SL(self, lam: Any) -> Any:
+        return mu(lam, self.gamma_SL1)
+
+    def mu_SV(self, lam: Any) -> Any:
+        return mu(lam, self.gamma_SV1)
+
+    def cos_theta_Y(self, lam: Any) -> Any:
+        """Young's law at stretch lam: cos theta_Y^0 + (gamma_SV^1 - gamma_SL^1) g(lam) / gamma_LV."""
+        return (self.gamma_SV(lam) - self.gamma_SL(lam)) / self.gamma_LV
+
+    def theta_Y(self, lam: Any) -> Any:
+        """Young's angle in degrees at stretch lam (claims.md item 1)."""
+        return np.degrees(np.arccos(self.cos_theta_Y(lam)))
+
+    def theta_neumann(self, lam_SL: float, lam_SV: float, slope_SV: float = 0.0,
+                      slope_SL: float | None = None) -> float:
+        """Liquid angle (deg) from Neumann's vector balance at the ridge tip.
+
+        gamma_LV t_LV + Upsilon_SV t_SV + Upsilon_SL t_SL = 0 with the local surface tensions at
+        the one-sided stretches. With both solid slopes given the LV direction follows from the
+        balance; with only the SV slope the triangle (three magnitudes) fixes the angles.
+        """
+        U_SV, U_SL = float(self.Upsilon_SV(lam_SV)), float(self.Upsilon_SL(lam_SL))
+        a_sv = math.atan(slope_SV)
+        if slope_SL is not None:
+            a_sl = math.atan(slope_SL)
+            # right contact line: SV pulls outward (+x), SL inward (-x), LV pulls up and inward
+            fx = U_SV * math.cos(a_sv) - U_SL * math.cos(a_sl)
+            fy = U_SV * math.sin(a_sv) - U_SL * math.sin(a_sl)
+            return math.degrees(math.atan2(fy, fx))
+        c = (U_SV**2 + self.gamma_LV**2 - U_SL**2) / (2 * U_SV * self.gamma_LV)
+        if abs(c) > 1:
+            raise ParameterError("Upsilon_SV, Upsilon_SL, gamma_LV", (U_SV, U_SL, self.gamma_LV),
+                                 "three tensions that satisfy the triangle inequality")
+        return math.degrees(math.acos(c) + a_sv)
+
+    # -- admissibility -------------------------------------------------------------------------
+    def check_stretch(self, lam: Any, name: str = "lam") -> None:
+        """Raise unless lam is thermodynamically admissible and gives partial wetting.
+
+        Admissible: lam > 1/2 (lam gamma(lam) convex; gamma > 0 then holds since g >= 0) and
+        |cos theta_Y(lam)| < 1 (partial wetting).
+        """
+        lam_arr = np.atleast_1d(np.asarray(lam, dtype=float))
+        bad = ~np.isfinite(lam_arr) | (lam_arr <= LAM_CONVEX_MIN)
+        if bad.any():
+            raise ParameterError(name, float(lam_arr[bad][0]), f"stretches > {LAM_CONVEX_MIN}",
+                                 "lam*gamma(lam) must be convex")
+        c = self.cos_theta_Y(lam_arr)
+        if np.any(np.abs(c) >= 1):
+            i = int(np.argmax(np.abs(c)))
+            raise ParameterError(name, float(lam_arr[i]), "stretches with |cos theta_Y(lam)| < 1",
+                                 f"cos theta_Y = {c[i]:.4g}: not partial wetting "
+                                 f"(gamma_SV1 - gamma_SL1 = {self.dgamma1:.4g})")
+
+    def admissible_stretch_range(self, lo: float = LAM_CONVEX_MIN, hi: float = 10.0) -> tuple:
+        """Largest interval around lam_inf within (lo, hi) on which check_stretch passes."""
+        grid = np.linspace(lo + 1e-9, hi, 20001)
+        ok = np.abs(self.cos_theta_Y(grid)) < 1
+        i0 = int(np.searchsorted(grid, self.lam_inf))
+        a = i0
+        while a > 0 and ok[a - 1]:
+            a -= 1
+        b = i0
+        while b < len(grid) - 1 and ok[b + 1]:
+            b += 1
+        return float(grid[a]), float(grid[b])
