@@ -165,7 +165,7 @@ class MesoEnergy:
         return self._assemble_grad(ge, z, gen["psi_grad"](z[:, 1], z[:, 2], self.x, *pv))
 
     def _assemble_grad(self, ge: np.ndarray, z: np.ndarray, gpsi: list) -> np.ndarray:
-        el = np.einsum("e,eai,ea->ei", self.dx, self._B(), ge)
+        el = self.dx[:, None] * (ge[:, None, :] @ self._B())[:, 0]
         G = np.zeros((self.n, NFIELD))
         G[:-1] += el[:, :NFIELD]
         G[1:] += el[:, NFIELD:]
@@ -185,7 +185,7 @@ class MesoEnergy:
         w = self.weights
         G = self._assemble_grad(ge, z, gen["psi_grad"](z[:, 1], z[:, 2], self.x, *pv))
         B = self._B()
-        Ke = np.einsum("e,eai,eab,ebj->eij", self.dx, B, he, B)
+        Ke = self.dx[:, None, None] * (B.transpose(0, 2, 1) @ he @ B)
         l, u = BANDS
         N = self.n * NFIELD
         ab = np.zeros((l + u + 1, N))
@@ -217,8 +217,8 @@ class MesoEnergy:
         Bv = np.zeros_like(B)
         Bv[:, 3:] = B[:, 3:]
         dloc = np.stack([-loc[0], -loc[1], -loc[2], 0 * loc[0], 0 * loc[0]], axis=1)
-        el = np.einsum("e,eai,ea->ei", self.dx, Bv, ge) + np.einsum(
-            "e,eai,eab,eb->ei", self.dx, B, he, dloc)
+        el = self.dx[:, None] * ((ge[:, None, :] @ Bv)[:, 0]
+                                 + ((he @ dloc[:, :, None])[:, :, 0][:, None, :] @ B)[:, 0])
         G = np.zeros((self.n, NFIELD))
         G[:-1] += el[:, :NFIELD]
         G[1:] += el[:, NFIELD:]

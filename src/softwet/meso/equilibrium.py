@@ -28,6 +28,9 @@ from softwet.physics.surface import LAM_CONVEX_MIN
 
 #: the stiffest state, from which soft equilibria are reached by homotopy
 ELL_START = 1e-3
+#: one-sided contact-line values are fitted from this distance (in h_a) on: the wetting
+#: potential decays only algebraically, f ~ (h_a / h)^2, into the drop
+CONTACT_DELTA = 40.0
 
 
 @dataclass
@@ -236,25 +239,35 @@ class MesoEquilibrium:
         return equilibrium_dataset(self)
 
 
+def _one_sided(xm: np.ndarray, v: np.ndarray, x0: float, lo: float, hi: float,
+               deriv: bool = False) -> float:
+    """Value (or slope) at x0 of a quadratic fitted to v on x0 + [lo, hi] (lo < hi, signed)."""
+    sel = (xm >= x0 + lo) & (xm <= x0 + hi)
+    c = np.polyfit(xm[sel] - x0, v[sel], 2)
+    return float(c[1] if deriv else c[2])
+
+
 def _contact_diagnostics(res: MesoEquilibrium, delta: float) -> dict[str, float]:
-    """One-sided stretch, mu, Upsilon and slopes at the right contact line x_cl +- delta."""
+    """One-sided stretch, mu, Upsilon and solid slopes at the right ridge tip.
+
+    The contact-line region has a width of a few h_a; the one-sided values are quadratic fits on
+    [delta, 4 delta] from the tip on each side, extrapolated to the tip (as theta_L is the
+    extrapolation of the cap's arc), so that they are the macroscopic one-sided limits.
+    """
     s = res.params.surface
-    xm, lam, mu = res.x_mid, res.lam, res.mu
+    xm, lam = res.x_mid, res.lam
+    xt = res.geometry["x_tip_right"]
     slope = np.diff(res.xi) / np.diff(res.x)
-    xcl = res.geometry["x_tip_right"]
-    i_in = int(np.searchsorted(xm, xcl - delta))
-    i_out = int(np.searchsorted(xm, xcl + delta))
-    lam_in, lam_out = float(lam[i_in]), float(lam[i_out])
-    d = {"lam_in": lam_in, "lam_out": lam_out, "mu_in": float(mu[i_in]),
-         "mu_out": float(mu[i_out]), "Upsilon_SL_in": float(s.Upsilon_SL(lam_in)),
-         "Upsilon_SV_out": float(s.Upsilon_SV(lam_out)), "slope_in": float(slope[i_in]),
-         "slope_out": float(slope[i_out])}
-    try:
-        d["theta_neumann_deg"] = s.theta_neumann(lam_in, lam_out, d["slope_out"], d["slope_in"])
-    except ValueError:
-        d["theta_neumann_deg"] = float("nan")
-    lo, hi = float(lam.min()), float(lam.max())
-    d.update(lam_min=lo, lam_max=hi)
+    lam_in = _one_sided(xm, lam, xt, -4 * delta, -delta)
+    lam_out = _one_sided(xm, lam, xt, delta, 4 * delta)
+    d = {"lam_in": lam_in, "lam_out": lam_out,
+         "mu_in": float(s.mu_SL(lam_in)), "mu_out": float(s.mu_SV(lam_out)),
+         "Upsilon_SL_in": float(s.Upsilon_SL(lam_in)),
+         "Upsilon_SV_out": float(s.Upsilon_SV(lam_out)),
+         "slope_in": _one_sided(xm, slope, xt, -4 * delta, -delta),
+         "slope_out": _one_sided(xm, slope, xt, delta, 4 * delta)}
+    d["theta_neumann_deg"] = s.theta_neumann(lam_in, lam_out, d["slope_out"], d["slope_in"])
+    d.update(lam_min=float(lam.min()), lam_max=float(lam.max()))
     return d
 
 
@@ -272,7 +285,7 @@ def result_from_state(state: State, mesh: MeshOptions) -> MesoEquilibrium:
     res = MesoEquilibrium(params=p, x=x, h=h, xi=xi, u=u, pressure=float(z[pr.N]),
                           energy=sum(parts.values()) - e_flat, energy_parts=parts, geometry=geom,
                           contact={}, stats=state.stats, symmetric=pr.symmetric, mesh=mesh)
-    res.contact = _contact_diagnostics(res, 0.5 * mesh.window * p.h_a)
+    res.contact = _contact_diagnostics(res, CONTACT_DELTA * p.h_a)
     lam = res.lam
     if lam.min() <= LAM_CONVEX_MIN:
         res.warnings.append(f"stretch lam = {lam.min():.4g} <= {LAM_CONVEX_MIN}: lam*gamma(lam) is "

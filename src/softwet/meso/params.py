@@ -26,12 +26,13 @@ class MesoParams:
     Lengths are in units of the reference drop: the circular cap of half-width 1 at angle
     theta_Y^0, whose area is the default ``volume``. ``ell_ec = sqrt(gamma_LV / kappa)``
     (eq:elasto_capillary_length). ``volume`` is the liquid area above the adsorption layer,
-    int (h - h_a) dx, so that it does not depend on the domain size.
+    int (h - h_a) dx, so that it does not depend on the domain size. The default h_a = 5e-4 is
+    small enough that theta_L changes by < 0.01 deg when it is halved (docs/meso.md).
     """
 
     surface: SurfaceEnergies = field(default_factory=SurfaceEnergies)
     ell_ec: float = 0.1
-    h_a: float = 1e-3
+    h_a: float = 5e-4
     volume: float | None = None
     long_wave: bool = False
 

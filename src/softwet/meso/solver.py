@@ -23,6 +23,7 @@ class SolverOptions:
     """Tolerances of the Newton solver (explicit, SUNDIALS style)."""
 
     tol: float = 1e-9        # on the scaled residual (pointwise variations, units of gamma_LV)
+    floor: float = 1e3       # accept a stagnating residual below floor * tol (round-off level)
     max_iter: int = 40
     min_damping: float = 1e-4
     armijo: float = 1e-4
@@ -178,7 +179,11 @@ def newton(fun: Callable[[np.ndarray], tuple[np.ndarray, Bordered]], z0: np.ndar
                 st.backtracks += 1
                 if alpha < opts.min_damping:
                     fail(f"line search failed (damping < {opts.min_damping:g})")
+        stagnated = rt > 0.5 * r and rt <= opts.floor * opts.tol
         z, G, J, r, m = zt, Gt, Jt, rt, mt
         st.residuals.append(r)
+        if stagnated:  # Newton has reached the round-off level of the residual
+            st.converged = True
+            break
     st.seconds = time.perf_counter() - t0
     return z, st

@@ -176,7 +176,7 @@ class SurfaceEnergies:
             # right contact line: SV pulls outward (+x), SL inward (-x), LV pulls up and inward
             fx = U_SV * math.cos(a_sv) - U_SL * math.cos(a_sl)
             fy = U_SV * math.sin(a_sv) - U_SL * math.sin(a_sl)
-            return math.degrees(math.atan2(fy, fx))
+            return math.degrees(math.atan2(-fy, fx))
         c = (U_SV**2 + self.gamma_LV**2 - U_SL**2) / (2 * U_SV * self.gamma_LV)
         if abs(c) > 1:
             raise ParameterError("Upsilon_SV, Upsilon_SL, gamma_LV", (U_SV, U_SL, self.gamma_LV),

@@ -1,0 +1,264 @@
+"""Pseudo-arclength continuation of mesoscopic equilibria in one parameter.
+
+The branch G(z, t) = 0 is followed in (z, t), t being log(ell_ec) for ``ell_ec`` and the
+parameter itself for ``lam_inf``, ``gamma_SV1`` and ``volume``. Tangent: [G_z, G_t; tau_prev]
+tau = [0; 1]; predictor z + ds tau; corrector: Newton on G = 0 and the arclength condition, with
+the doubly bordered Jacobian solved by block elimination (one banded LU per iteration; G_t is
+the exact parameter derivative of the discrete equations). The step adapts to the number of
+corrector iterations; folds are detected as sign changes of dt/ds. The mesh follows the contact
+line (it dilates, problem.py) and is rebuilt when it is stretched too much or the domain no
+longer fits ell_ec.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from softwet.errors import ConvergenceError, ParameterError
+from softwet.meso.equilibrium import (
+    State,
+    adapt,
+    cold_start,
+    full_fields,
+    homotopy,
+    result_from_state,
+)
+from softwet.meso.mesh import MeshOptions
+from softwet.meso.params import MesoParams
+from softwet.meso.problem import CONTINUATION_PARAMS, MesoProblem
+from softwet.meso.solver import SolverOptions, SolverStats, _norms
+
+SCALARS = ("theta_L_deg", "r", "ell_ec_over_r", "ridge_height", "xi_integral", "energy",
+           "pressure", "volume", "theta_max_slope_deg", "theta_Y_inf_deg", "lam_in", "lam_out",
+           "mu_in", "mu_out", "theta_neumann_deg", "lam_min", "lam_max")
+
+
+def _to_t(name: str, value: float) -> float:
+    return math.log(value) if name == "ell_ec" else value
+
+
+def _from_t(name: str, t: float) -> float:
+    return math.exp(t) if name == "ell_ec" else t
+
+
+@dataclass(frozen=True)
+class ContinuationOptions:
+    """Step control of the pseudo-arclength continuation (t = log ell_ec or the parameter)."""
+
+    ds0: float = 0.05
+    ds_min: float = 1e-6
+    ds_max: float = 0.5
+    max_step: float | None = None  # largest change of t per point
+    max_points: int = 5000
+    max_corrector: int = 8
+
+    def __post_init__(self) -> None:
+        if not (0 < self.ds_min <= self.ds0 <= self.ds_max):
+            raise ParameterError("ds0", self.ds0, "0 < ds_min <= ds0 <= ds_max")
+        if self.max_step is not None and not self.max_step > 0:
+            raise ParameterError("max_step", self.max_step, "a value > 0")
+
+
+@dataclass
+class BranchStats:
+    points: int = 0
+    steps_rejected: int = 0
+    corrector_iterations: int = 0
+    remeshes: int = 0
+    folds: list[float] = field(default_factory=list)
+    seconds: float = 0.0
+    stopped: str = ""
+
+
+def _problem(state: State, name: str, t: float) -> MesoProblem:
+    pr = state.problem
+    return MesoProblem(state.params.with_(**{name: _from_t(name, t)}), pr.X, pr.i_pin,
+                       pr.symmetric)
+
+
+def _weights(n: int) -> float:
+    return 1.0 / n
+
+
+def _tangent(pr: MesoProblem, z: np.ndarray, name: str, prev: tuple | None) -> tuple:
+    """Unit tangent (tau_z, tau_t) oriented along ``prev`` (or increasing t)."""
+    _, J = pr.residual_jacobian(z)
+    Gt = pr.dresidual(z, name)
+    wz = _weights(z.size)
+    if prev is None:
+        tz, tt = -J.solve(Gt), 1.0
+    else:
+        K = J.extend(Gt, prev[0] * wz, prev[1])
+        rhs = np.zeros(z.size + 1)
+        rhs[-1] = 1.0
+        sol = K.solve(rhs)
+        tz, tt = sol[:-1], sol[-1]
+    nrm = math.sqrt(wz * float(tz @ tz) + tt**2)
+    tz, tt = tz / nrm, tt / nrm
+    if prev is not None and wz * float(tz @ prev[0]) + tt * prev[1] < 0:
+        tz, tt = -tz, -tt
+    return tz, tt
+
+
+def _correct(state: State, name: str, zp: np.ndarray, tp: float, tau: tuple,
+             solver: SolverOptions, max_iter: int) -> tuple[np.ndarray, float, int]:
+    """Newton on G(z, t) = 0 with the arclength condition tau . ((z, t) - (zp, tp)) = 0."""
+    z, t = zp.copy(), tp
+    wz = _weights(z.size)
+    history: list[float] = []
+    for it in range(max_iter + 1):
+        pr = _problem(state, name, t)
+        if not pr.admissible(z):
+            raise ConvergenceError("corrector left the admissible states", history)
+        G, J = pr.residual_jacobian(z)
+        r, _ = _norms(G, pr.scale(z))
+        history.append(r)
+        # the arclength condition is linear: Newton satisfies it exactly after one step
+        if r <= solver.tol or (it and r <= solver.floor * solver.tol and r > 0.5 * history[-2]):
+            return z, t, it
+        if it == max_iter or not np.isfinite(r):
+            break
+        arc = wz * float(tau[0] @ (z - zp)) + tau[1] * (t - tp)
+        K = J.extend(pr.dresidual(z, name), tau[0] * wz, tau[1])
+        d = K.solve(np.concatenate([G, [arc]]))
+        z, t = z - d[:-1], t - d[-1]
+    raise ConvergenceError(f"corrector: no convergence in {max_iter} iterations", history)
+
+
+def branch(params: MesoParams | None = None, param: str = "ell_ec", start: float | None = None,
+           stop: float | None = None, *, max_step: float | None = None, min_points: int = 0,
+           mesh: MeshOptions | None = None, solver: SolverOptions | None = None,
+           options: ContinuationOptions | None = None, symmetric: bool = True,
+           n_profiles: int = 8, progress: Callable[[float, dict], Any] | None = None,
+           **changes: Any) -> xr.Dataset:
+    """Follow equilibria from ``param = start`` to ``stop``; returns an xarray Dataset.
+
+    ``min_points`` bounds the step so that at least that many points lie between start and stop
+    (ell_ec steps are measured in log ell_ec). The dataset has the scalar results on dimension
+    ``point`` and ``n_profiles`` profiles h, xi, u (on the whole domain, interpolated to a common
+    grid ``x_profile``); attributes hold the parameters, the solver statistics, fold points and
+    why the branch stopped (if it did not reach ``stop``).
+    """
+    if param not in CONTINUATION_PARAMS:
+        raise ParameterError("param", param, f"one of {CONTINUATION_PARAMS}")
+    params = (params or MesoParams()).with_(**changes)
+    mesh, solver = mesh or MeshOptions(), solver or SolverOptions()
+    current = params.flat()[param]
+    start = current if start is None else start
+    if stop is None:
+        raise ParameterError("stop", stop, "a parameter value")
+    params = params.with_(**{param: start})
+    t0, t1 = _to_t(param, start), _to_t(param, stop)
+    if t0 == t1:
+        raise ParameterError("stop", stop, f"a value different from start = {start}")
+    span = abs(t1 - t0)
+    if min_points and max_step is None:
+        max_step = span / max(min_points - 1, 1)
+    opts = options or ContinuationOptions(ds_max=min(0.5, max_step or 0.5),
+                                          ds0=min(0.05, max_step or 0.05), max_step=max_step)
+    direction = math.copysign(1.0, t1 - t0)
+    stats = BranchStats()
+    clock = time.perf_counter()
+
+    # first point: a stiff cold start and homotopy if needed
+    from softwet.meso.equilibrium import ELL_START
+
+    first = params if params.ell_ec <= ELL_START else params.with_(ell_ec=ELL_START)
+    state = cold_start(first, mesh, solver, symmetric)
+    if first is not params:
+        state = homotopy(state, params, mesh, solver)
+    records, fields = [], []
+
+    def record(st: State, t: float) -> None:
+        res = result_from_state(st, mesh)
+        row = {k: res.summary()[k] for k in SCALARS}
+        row[param] = _from_t(param, t)
+        records.append(row)
+        fields.append(full_fields(st.problem, st.z))
+        stats.points += 1
+        if progress is not None:
+            progress(min(abs(t - t0) / span, 1.0), row)
+
+    t = t0
+    record(state, t)
+    tau = _tangent(state.problem, state.z, param, None)
+    tau = (tau[0] * direction, tau[1] * direction)
+    ds = opts.ds0
+    while stats.points < opts.max_points:
+        if max_step is not None and abs(tau[1]) > 0:
+            ds = min(ds, max_step / abs(tau[1]))
+        zp, tp = state.z + ds * tau[0], t + ds * tau[1]
+        last = (tp - t1) * direction >= 0
+        try:
+            if last:  # land exactly on the end value
+                pr = _problem(state, param, t1)
+                from softwet.meso.equilibrium import solve
+
+                frac = (t1 - t) / (tp - t)
+                z, st = solve(pr, state.z + frac * ds * tau[0], solver)
+                it, tn = st.iterations, t1
+            else:
+                z, tn, it = _correct(state, param, zp, tp, tau, solver, opts.max_corrector)
+        except (ConvergenceError, ParameterError, ValueError, np.linalg.LinAlgError) as err:
+            stats.steps_rejected += 1
+            ds /= 2
+            if ds < opts.ds_min:
+                stats.stopped = f"step size below ds_min at {param} = {_from_t(param, t):.6g}: {err}"
+                break
+            continue
+        stats.corrector_iterations += it
+        new = State(_problem(state, param, tn), z, state.r_mesh, SolverStats())
+        before = new.problem.X
+        new = adapt(new, mesh, solver)
+        remeshed = new.problem.X is not before
+        stats.remeshes += remeshed
+        prev_tt = tau[1]
+        tau = _tangent(new.problem, new.z, param, None if remeshed else tau)
+        if remeshed and tau[1] * prev_tt < 0:
+            tau = (-tau[0], -tau[1])
+        if prev_tt * tau[1] < 0:
+            stats.folds.append(_from_t(param, tn))
+        state, t = new, tn
+        record(state, t)
+        if last:
+            break
+        ds = min(opts.ds_max, ds * (1.6 if it <= 3 else 1.0 if it <= 5 else 0.6))
+        if (t - t1) * direction >= 0:
+            break
+    else:
+        stats.stopped = f"max_points = {opts.max_points} reached"
+    stats.seconds = time.perf_counter() - clock
+    return _dataset(params, param, records, fields, n_profiles, stats)
+
+
+def _dataset(params: MesoParams, param: str, records: list[dict], fields: list[tuple],
+             n_profiles: int, stats: BranchStats) -> xr.Dataset:
+    data = {k: ("point", np.array([r[k] for r in records], dtype=float))
+            for k in (*SCALARS, param)}
+    ds = xr.Dataset(data, coords={"point": np.arange(len(records))})
+    n_profiles = min(n_profiles, len(records))
+    if n_profiles:
+        idx = np.unique(np.linspace(0, len(records) - 1, n_profiles).round().astype(int))
+        rmax = max(r["r"] for r in records)
+        grid = np.linspace(-2 * rmax, 2 * rmax, 2001)
+        prof = {k: np.array([np.interp(grid, fields[i][0], fields[i][j]) for i in idx])
+                for j, k in ((1, "h"), (2, "xi"), (3, "u"))}
+        ds = ds.assign_coords(profile=np.arange(idx.size), x_profile=grid)
+        ds["profile_point"] = ("profile", idx)
+        for k, v in prof.items():
+            ds[k] = (("profile", "x_profile"), v)
+    attrs = {k: (int(v) if isinstance(v, bool) else v) for k, v in params.flat().items()}
+    attrs.update(kind="meso_branch", param=param, points=stats.points,
+                 steps_rejected=stats.steps_rejected,
+                 corrector_iterations=stats.corrector_iterations, remeshes=stats.remeshes,
+                 folds=np.array(stats.folds, dtype=float), seconds=stats.seconds,
+                 stopped=stats.stopped)
+    ds.attrs.update(attrs)
+    return ds
