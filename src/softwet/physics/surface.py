@@ -181,7 +181,7 @@ class SurfaceEnergies:
         if abs(c) > 1:
             raise ParameterError("Upsilon_SV, Upsilon_SL, gamma_LV", (U_SV, U_SL, self.gamma_LV),
                                  "three tensions that satisfy the triangle inequality")
-        return math.degrees(math.acos(c) + a_sv)
+        return math.degrees(math.acos(c) - a_sv)
 
     # -- admissibility -------------------------------------------------------------------------
     def check_stretch(self, lam: Any, name: str = "lam") -> None:

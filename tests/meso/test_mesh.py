@@ -1,0 +1,152 @@
+"""Graded meshes around the contact line (softwet.meso.mesh)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import fields
+
+import numpy as np
+import pytest
+
+from softwet.errors import ParameterError
+from softwet.meso.mesh import MeshOptions, graded_mesh
+
+#: (r_cl, h_a, ell_ec, options): default, coarse, soft (domain set by ell_ec, spacing capped)
+CASES = [
+    (1.0, 1e-3, 0.1, MeshOptions()),
+    (1.0, 1e-2, 0.1, MeshOptions(dx_cl=2, window=10, growth=0.3)),
+    (0.5, 1e-3, 2.0, MeshOptions()),
+    (1.3, 2e-3, 0.01, MeshOptions(growth=0.2, dx_max=0.05, L_min=2.0)),
+]
+IDS = ["default", "coarse", "soft", "capped"]
+# Node positions are sums of spacings >= 1e-4 on domains <= 31: round-off in a spacing
+# (difference of two nodes) is ~ 1e-14 absolute, so 1e-9 relative is exact up to round-off.
+RT = 1e-9
+
+
+def dx_max_eff(r_cl, h_a, ell_ec, o):
+    return max(o.dx_max * max(1.0, ell_ec / r_cl) * r_cl, o.dx_cl * h_a)
+
+
+def law(x, r_cl, h_a, ell_ec, o):
+    """The documented spacing: dx_cl h_a in the window, + growth * distance, capped."""
+    d = np.maximum(np.abs(x - r_cl) - o.window * h_a, 0.0)
+    return np.minimum(o.dx_cl * h_a + o.growth * d, dx_max_eff(r_cl, h_a, ell_ec, o))
+
+
+@pytest.mark.parametrize("case", CASES, ids=IDS)
+def test_contact_line_node_and_domain(case):
+    r_cl, h_a, ell_ec, o = case
+    x, i = graded_mesh(r_cl, h_a, ell_ec, o)
+    assert x[i] == r_cl
+    assert x[0] == 0.0
+    assert np.all(np.diff(x) > 0)
+    L = max(o.L_min * r_cl, r_cl + o.L_ell * ell_ec)
+    assert o.domain_length(r_cl, ell_ec) == L
+    assert x[-1] == pytest.approx(L, rel=1e-15)
+
+
+def test_domain_length_branches():
+    o = MeshOptions(L_min=3.0, L_ell=15.0)
+    assert o.domain_length(1.0, 0.1) == 3.0          # L_min r
+    assert o.domain_length(0.5, 2.0) == 30.5         # r + L_ell ell_ec
+    x, _ = graded_mesh(1.0, 1e-3, 0.1, o, L=5.0)
+    assert x[-1] == 5.0
+    with pytest.raises(ParameterError, match="r_cl"):
+        graded_mesh(6.0, 1e-3, 0.1, o, L=5.0)
+    for bad in (0.0, -1.0):
+        with pytest.raises(ParameterError, match="r_cl"):
+            graded_mesh(bad, 1e-3, 0.1, o)
+
+
+@pytest.mark.parametrize("case", CASES, ids=IDS)
+def test_window_spacing(case):
+    r_cl, h_a, ell_ec, o = case
+    x, i = graded_mesh(r_cl, h_a, ell_ec, o)
+    half, fine = o.window * h_a, o.dx_cl * h_a
+    inside = np.abs(x - r_cl) <= half * (1 + 1e-12)
+    both = inside[:-1] & inside[1:]
+    d = np.diff(x)
+    np.testing.assert_allclose(d[both], fine, rtol=RT)
+    # the window is filled: about 2 window / dx_cl fine elements around the contact line
+    assert both.sum() >= 2 * math.floor(o.window / o.dx_cl) - 2
+    assert both[i - 1] and both[i]
+
+
+@pytest.mark.parametrize("case", CASES, ids=IDS)
+def test_grading_law_and_ratios(case):
+    r_cl, h_a, ell_ec, o = case
+    x, i = graded_mesh(r_cl, h_a, ell_ec, o)
+    d = np.diff(x)
+    # each interior element has the spacing of the law at its node nearer to the contact line
+    near = np.where(np.arange(d.size) < i, x[1:], x[:-1])
+    interior = slice(1, d.size - 1)
+    np.testing.assert_allclose(d[interior], law(near, r_cl, h_a, ell_ec, o)[interior], rtol=RT)
+    # neighbouring ratios within [1/(1+g), 1+g] away from the two end elements
+    ratio = d[1:] / d[:-1]
+    inner = ratio[1:-1]
+    assert inner.max() <= (1 + o.growth) * (1 + RT)
+    assert inner.min() >= 1 / (1 + o.growth) / (1 + RT)
+    # the end node is placed at the domain end when <= 1.5 spacings remain: end elements lie in
+    # (0.5, 1.5 (1+g)] of their neighbour
+    for end, prev in ((d[0], d[1]), (d[-1], d[-2])):
+        assert 0.5 < end / prev <= 1.5 * (1 + o.growth) * (1 + RT)
+    assert d.max() <= 1.5 * dx_max_eff(r_cl, h_a, ell_ec, o) * (1 + RT)
+
+
+def test_spacing_cap_is_reached_when_soft():
+    r_cl, h_a, ell_ec, o = CASES[2]
+    x, _ = graded_mesh(r_cl, h_a, ell_ec, o)
+    cap = dx_max_eff(r_cl, h_a, ell_ec, o)
+    assert cap == pytest.approx(o.dx_max * ell_ec)  # dx_max scales with ell_ec / r when soft
+    assert np.sum(np.isclose(np.diff(x), cap, rtol=RT)) > 10
+
+
+@pytest.mark.parametrize("case", CASES, ids=IDS)
+def test_full_mesh_is_mirror_symmetric(case):
+    r_cl, h_a, ell_ec, o = case
+    xh, ih = graded_mesh(r_cl, h_a, ell_ec, o)
+    x, i = graded_mesh(r_cl, h_a, ell_ec, o, full=True)
+    assert x.size == 2 * xh.size - 1
+    np.testing.assert_array_equal(x, -x[::-1])
+    np.testing.assert_array_equal(x[xh.size - 1:], xh)
+    assert x[i] == r_cl and i == ih + xh.size - 1
+    assert x[x.size - 1 - i] == -r_cl
+    assert np.all(np.diff(x) > 0)
+
+
+@pytest.mark.parametrize("case", CASES, ids=IDS)
+def test_refined_halves_spacings(case):
+    r_cl, h_a, ell_ec, o = case
+    ref = o.refined()
+    assert (ref.dx_cl, ref.growth, ref.dx_max) == (o.dx_cl / 2, o.growth / 2, o.dx_max / 2)
+    assert (ref.window, ref.L_min, ref.L_ell, ref.max_dilation) == (
+        o.window, o.L_min, o.L_ell, o.max_dilation)
+    x0, _ = graded_mesh(r_cl, h_a, ell_ec, o)
+    x1, i1 = graded_mesh(r_cl, h_a, ell_ec, ref)
+    assert x1[-1] == pytest.approx(x0[-1], rel=1e-15)  # same domain
+    # the spacing law is halved pointwise
+    np.testing.assert_allclose(law(x1, r_cl, h_a, ell_ec, ref), law(x1, r_cl, h_a, ell_ec, o) / 2,
+                               rtol=1e-13)
+    d1 = np.diff(x1)
+    near = np.where(np.arange(d1.size) < i1, x1[1:], x1[:-1])
+    np.testing.assert_allclose(d1[1:-1], law(near, r_cl, h_a, ell_ec, ref)[1:-1], rtol=RT)
+    # so about twice the nodes (grading zones of width ~ 1/growth are integrated over)
+    assert 1.7 <= (x1.size - 1) / (x0.size - 1) <= 2.3
+
+
+NAMES = [f.name for f in fields(MeshOptions)]
+
+
+@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("bad", [0.0, -1.0, math.nan, math.inf])
+def test_options_validation_names_parameter(name, bad):
+    with pytest.raises(ParameterError, match=f"mesh.{name}"):
+        MeshOptions(**{name: bad})
+
+
+@pytest.mark.parametrize("name, bad", [("growth", 0.6), ("L_min", 1.2), ("L_min", 1.0)])
+def test_options_range_checks(name, bad):
+    with pytest.raises(ParameterError, match=f"mesh.{name}"):
+        MeshOptions(**{name: bad})
+    MeshOptions(growth=0.5, L_min=1.21)  # the limits themselves are accepted
