@@ -1,0 +1,277 @@
+"""Command line: ``softwet meso equilibrium``, ``softwet meso branch`` and ``softwet run``.
+
+Every command taking physical options accepts an optional TOML file (softwet.io.config) whose
+keys are defaults for its options; options given on the command line win. User errors print
+``Error: ...`` and exit with 2 (bad parameter or configuration) or 3 (no convergence).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import warnings
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import click
+
+from softwet import __version__
+from softwet.errors import ConvergenceError, ParameterError
+from softwet.meso.mesh import MeshOptions
+from softwet.meso.params import MesoParams
+from softwet.meso.solver import SolverOptions
+
+
+class UserError(click.ClickException):
+    """A bad parameter, option or configuration file."""
+
+    exit_code = 2
+
+
+class NoConvergence(click.ClickException):
+    exit_code = 3
+
+
+_P, _M, _S = MesoParams(), MeshOptions(), SolverOptions()
+# option -> (keyword of equilibrium(), default, help)
+PHYSICAL: dict[str, tuple[str, Any, str]] = {
+    "theta_y0": ("theta_Y0", _P.surface.theta_Y0, "Young's angle theta_Y^0 at lam = 1 [deg]"),
+    "gamma_lv": ("gamma_LV", _P.surface.gamma_LV, "liquid-vapour tension gamma_LV"),
+    "gamma_sl0": ("gamma_SL0", _P.surface.gamma_SL0, "solid-liquid energy gamma_SL^0"),
+    "gamma_sl1": ("gamma_SL1", _P.surface.gamma_SL1, "Shuttleworth coefficient gamma_SL^1"),
+    "gamma_sv1": ("gamma_SV1", _P.surface.gamma_SV1, "Shuttleworth coefficient gamma_SV^1"),
+    "lam_inf": ("lam_inf", _P.surface.lam_inf, "prestretch of the substrate lam_inf"),
+    "ell_ec": ("ell_ec", _P.ell_ec, "elastocapillary length sqrt(gamma_LV/kappa) [drop units]"),
+    "h_a": ("h_a", _P.h_a, "adsorption-layer (precursor) height h_a [drop units]"),
+    "volume": ("volume", _P.volume, "liquid area int (h - h_a) dx [default: the cap of "
+               "half-width 1 at theta_Y^0]"),
+}
+MESH = {"mesh_dx_cl": ("dx_cl", _M.dx_cl, "spacing at the contact line [h_a]"),
+        "mesh_growth": ("growth", _M.growth, "growth of the spacing with distance"),
+        "mesh_window": ("window", _M.window, "half-width of the fine window [h_a]"),
+        "mesh_l_ell": ("L_ell", _M.L_ell, "domain half-length beyond the drop [ell_ec]")}
+SOLVER = {"tol": ("tol", _S.tol, "Newton tolerance on the scaled residual"),
+          "max_iter": ("max_iter", _S.max_iter, "Newton iterations per solve")}
+#: printed by the human-readable summary
+TABLE = (("theta_L_deg", "liquid angle theta_L [deg]"),
+         ("theta_Y_inf_deg", "Young's angle at lam_inf [deg]"), ("r", "half-width r"),
+         ("ell_ec_over_r", "softness ell_ec / r"), ("ridge_height", "ridge height"),
+         ("xi_integral", "int xi dx"), ("volume", "liquid volume"), ("energy", "energy"),
+         ("pressure", "Laplace pressure"), ("converged", "converged"),
+         ("admissible", "admissible"))
+
+
+def _option(name: str, default: Any, help: str) -> Callable:
+    kind = int if isinstance(default, int) else float
+    shown = "" if default is None else f"  [default: {default:g}]"
+    return click.option("--" + name.replace("_", "-"), name, type=kind, default=default,
+                        help=help + shown)
+
+
+def _load_config(ctx: click.Context, param: click.Parameter, value: Path | None) -> Path | None:
+    """Eager callback: the TOML file's keys become defaults of the command's options."""
+    if value is not None:
+        from softwet.io.config import load_config
+
+        allowed = [p.name for p in ctx.command.params if p.name and p is not param]
+        with user_errors():
+            ctx.default_map = {**(ctx.default_map or {}), **load_config(value, allowed)}
+    return value
+
+
+def model_options(f: Callable) -> Callable:
+    """CONFIG argument plus the physical, mesh and solver options."""
+    opts = [click.argument("config", required=False, is_eager=True, callback=_load_config,
+                           expose_value=False,
+                           type=click.Path(exists=True, dir_okay=False, path_type=Path))]
+    opts += [_option(k, d, h) for k, (_, d, h) in PHYSICAL.items()]
+    opts += [click.option("--long-wave/--full-curvature", default=_P.long_wave, show_default=True,
+                          help="long-wave (small-slope) energy or full curvature"),
+             click.option("--full-domain", is_flag=True,
+                          help="solve on the whole domain (default: half domain, mirror symmetry)")]
+    opts += [_option(k, d, h) for k, (_, d, h) in (MESH | SOLVER).items()]
+    for o in reversed(opts):
+        f = o(f)
+    return f
+
+
+def output_options(f: Callable) -> Callable:
+    path = click.Path(dir_okay=False, path_type=Path)
+    f = click.option("--plot", type=path, help="write a figure (PNG; a .pdf also gets a PNG)")(f)
+    return click.option("--out", type=path, help="write the result as NetCDF")(f)
+
+
+def setup(kw: dict[str, Any]) -> dict[str, Any]:
+    """Pop the model options from ``kw``: keywords for equilibrium() and branch()."""
+    params = MesoParams().with_(**{lib: kw.pop(k) for k, (lib, _, _) in PHYSICAL.items()},
+                                long_wave=kw.pop("long_wave"))
+    return {"params": params, "symmetric": not kw.pop("full_domain"),
+            "mesh": MeshOptions(**{lib: kw.pop(k) for k, (lib, _, _) in MESH.items()}),
+            "solver": SolverOptions(**{lib: kw.pop(k) for k, (lib, _, _) in SOLVER.items()})}
+
+
+@contextmanager
+def user_errors() -> Iterator[None]:
+    """Turn library errors into click errors (no traceback) and warnings into ``Warning:``."""
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", RuntimeWarning)
+            yield
+    except ParameterError as err:
+        raise UserError(str(err) + _option_hint(err.name)) from None
+    except ConvergenceError as err:
+        raise NoConvergence(str(err)) from None
+    except OSError as err:
+        raise UserError(str(err)) from None
+    finally:
+        for msg in dict.fromkeys(str(w.message) for w in caught):
+            click.echo(f"Warning: {msg}", err=True)
+
+
+def _option_hint(name: str) -> str:
+    """' [--option]' if the parameter named by a ParameterError is an option of this command."""
+    ctx = click.get_current_context(silent=True)
+    key = name.lower().replace("solver.", "").replace(".", "_")
+    options = {p.name for p in ctx.command.params if isinstance(p, click.Option)} if ctx else set()
+    if key not in options:
+        return ""
+    return f" [option --{key.replace('_', '-')}]"
+
+
+def _jsonable(v: Any) -> Any:
+    """Non-finite floats as null (strict JSON)."""
+    if isinstance(v, dict):
+        return {k: _jsonable(x) for k, x in v.items()}
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    return v
+
+
+def print_summary(summary: dict[str, Any]) -> None:
+    for key, label in TABLE:
+        v = summary[key]
+        click.echo(f"  {label:<32} {v if isinstance(v, bool) else format(v, '.6g')}")
+    st = summary["stats"]
+    click.echo(f"  {'Newton iterations / time [s]':<32} {st['iterations']} / {st['seconds']:.2f}")
+
+
+def write_outputs(ds: Any, out: Path | None, plot: Path | None, plotter: Callable) -> None:
+    if out is not None:
+        from softwet.io.netcdf import write_netcdf
+
+        out.parent.mkdir(parents=True, exist_ok=True)
+        write_netcdf(ds, out)
+        click.echo(f"wrote {out}", err=True)
+    if plot is not None:
+        plotter(ds, plot)
+        click.echo(f"wrote {plot}", err=True)
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="softwet")
+def main() -> None:
+    """softwet: liquid drops on soft solids with a stretch-dependent surface energy."""
+
+
+@main.group()
+def meso() -> None:
+    """The mesoscopic (Winkler, gradient-dynamics) model."""
+
+
+@meso.command("equilibrium")
+@model_options
+@output_options
+@click.option("--json", is_flag=True, help="print the results as one JSON object")
+def equilibrium_cmd(out: Path | None, plot: Path | None, **kw: Any) -> None:
+    """Equilibrium drop at fixed volume.
+
+    CONFIG is an optional TOML file whose keys (option names, e.g. ell-ec = 0.3, or grouped in
+    [surface], [mesh], [solver] tables) are defaults for the options.
+    """
+    from softwet.meso.equilibrium import equilibrium
+    from softwet.plots import plot_equilibrium
+
+    as_json = kw.pop("json")
+    with user_errors():
+        res = equilibrium(**setup(kw))
+        summary = res.summary()
+        write_outputs(res.to_xarray(), out, plot, plot_equilibrium)
+    if as_json:
+        click.echo(json.dumps(_jsonable(summary), default=float))
+    else:
+        print_summary(summary)
+
+
+class _ParamChoice(click.Choice):
+    """Choice that also accepts underscores (ell_ec for ell-ec, e.g. from a config file)."""
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        return super().convert(str(value).replace("_", "-"), param, ctx)
+
+
+@meso.command("branch")
+@click.option("--param", type=_ParamChoice(["ell-ec", "lam-inf", "gamma-sv1", "volume"],
+                                           case_sensitive=False), required=True,
+              help="the continuation parameter")
+@click.option("--start", type=float, required=True, help="first value of the parameter")
+@click.option("--stop", type=float, required=True, help="last value of the parameter")
+@click.option("--points", type=click.IntRange(min=0), default=0, show_default=True,
+              help="at least this many points between start and stop")
+@click.option("--max-step", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="largest step per point (in log ell_ec for ell-ec)")
+@model_options
+@output_options
+def branch_cmd(param: str, start: float, stop: float, points: int, max_step: float | None,
+               out: Path | None, plot: Path | None, **kw: Any) -> None:
+    """Follow equilibria in one parameter from START to STOP (pseudo-arclength).
+
+    CONFIG is an optional TOML file of option defaults, as for `softwet meso equilibrium`.
+    The progress bar is drawn on stderr.
+    """
+    from tqdm import tqdm
+
+    from softwet.meso.continuation import branch
+    from softwet.plots import plot_branch
+
+    name = {"ell-ec": "ell_ec", "lam-inf": "lam_inf", "gamma-sv1": "gamma_SV1"}.get(param, param)
+    fmt = "{desc}: {percentage:3.0f}%|{bar}| {elapsed}{postfix}"
+    with user_errors(), tqdm(total=1000, desc=f"branch in {name}", bar_format=fmt,
+                             file=sys.stderr, leave=False) as bar:
+
+        def progress(fraction: float, info: dict[str, Any]) -> None:
+            bar.update(max(round(1000 * fraction) - bar.n, 0))
+            bar.set_postfix({k: f"{info[k]:.4g}" for k in (name, "theta_L_deg") if k in info})
+
+        ds = branch(param=name, start=start, stop=stop, max_step=max_step, min_points=points,
+                    progress=progress, **setup(kw))
+    with user_errors():
+        write_outputs(ds, out, plot, plot_branch)
+    theta = ds["theta_L_deg"].values
+    click.echo(f"  {'points':<32} {ds.sizes['point']}")
+    click.echo(f"  {name + ' range':<32} {float(ds[name].min()):.6g} .. "
+               f"{float(ds[name].max()):.6g}")
+    click.echo(f"  {'theta_L [deg] first / last':<32} {theta[0]:.6g} / {theta[-1]:.6g}")
+    if ds.attrs.get("stopped"):
+        click.echo(f"Warning: the branch stopped early: {ds.attrs['stopped']}", err=True)
+
+
+@main.command()
+@click.option("--out-dir", type=click.Path(file_okay=False, path_type=Path), default=Path("."),
+              show_default=True, help="where softwet-result.nc and softwet-result.png go")
+def run(out_dir: Path) -> None:
+    """The main job on a small default case: one equilibrium at ell_ec = 0.1.
+
+    Writes softwet-result.nc and softwet-result.png to OUT_DIR and prints the summary.
+    """
+    from softwet.meso.equilibrium import equilibrium
+    from softwet.plots import plot_equilibrium
+
+    with user_errors():
+        out_dir.mkdir(parents=True, exist_ok=True)
+        res = equilibrium(ell_ec=0.1)
+        write_outputs(res.to_xarray(), out_dir / "softwet-result.nc",
+                      out_dir / "softwet-result.png", plot_equilibrium)
+    print_summary(res.summary())
