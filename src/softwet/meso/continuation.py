@@ -23,12 +23,14 @@ import xarray as xr
 
 from softwet.errors import ConvergenceError, ParameterError
 from softwet.meso.equilibrium import (
+    ELL_START,
     State,
     adapt,
     cold_start,
     full_fields,
     homotopy,
     result_from_state,
+    solve,
 )
 from softwet.meso.mesh import MeshOptions
 from softwet.meso.params import MesoParams
@@ -168,8 +170,6 @@ def branch(params: MesoParams | None = None, param: str = "ell_ec", start: float
     clock = time.perf_counter()
 
     # first point: a stiff cold start and homotopy if needed
-    from softwet.meso.equilibrium import ELL_START
-
     first = params if params.ell_ec <= ELL_START else params.with_(ell_ec=ELL_START)
     state = cold_start(first, mesh, solver, symmetric)
     if first is not params:
@@ -199,8 +199,6 @@ def branch(params: MesoParams | None = None, param: str = "ell_ec", start: float
         try:
             if last:  # land exactly on the end value
                 pr = _problem(state, param, t1)
-                from softwet.meso.equilibrium import solve
-
                 frac = (t1 - t) / (tp - t)
                 z, st = solve(pr, state.z + frac * ds * tau[0], solver)
                 it, tn = st.iterations, t1

@@ -68,10 +68,6 @@ class MesoProblem:
     def fields(self, z: np.ndarray) -> np.ndarray:
         return z[: self.N].reshape(-1, NFIELD)
 
-    @property
-    def pressure_index(self) -> int:
-        return self.N
-
     # -- states ---------------------------------------------------------------------------------
     def cap_state(self, theta_deg: float | None = None) -> np.ndarray:
         """Circular cap on a flat prestretched substrate, edge at the pin node, Laplace pressure."""
