@@ -34,3 +34,43 @@ def test_other_parameters(param, start, stop):
 def test_bad_parameter_name():
     with pytest.raises(ParameterError, match="param"):
         branch(param="kappa", start=1.0, stop=2.0)
+
+
+class _Parabola:
+    """Toy family G_i(z, t) = z_i^2 + t - 1 (diagonal Jacobian): a fold at t = 1, z = 0."""
+
+    def __init__(self, t: float) -> None:
+        self.t = t
+
+    def residual_jacobian(self, z):
+        from softwet.meso.solver import Bordered
+
+        n = z.size
+        J = Bordered(2 * z[None, :], (0, 0), np.zeros((n, 0)), np.zeros((0, n)), np.zeros((0, 0)))
+        return z**2 + self.t - 1, J
+
+    def dresidual(self, z, name):
+        return np.ones_like(z)
+
+    def scale(self, z):
+        return np.ones_like(z)
+
+    def admissible(self, z):
+        return bool(np.all(np.isfinite(z)))
+
+
+def test_follow_detects_fold_and_turns_back():
+    from softwet.meso.continuation import ContinuationOptions, follow
+    from softwet.meso.solver import SolverOptions
+
+    seen = []
+    stats = follow(_Parabola, np.ones(3), 0.0, 2.0, "t", SolverOptions(tol=1e-12),
+                   ContinuationOptions(ds0=0.05, ds_max=0.1),
+                   on_point=lambda pr, z, t: seen.append((t, z[0])))
+    # the branch z = +sqrt(1 - t) turns at t = 1 onto z = -sqrt(1 - t) and leaves [0, 2] at t < 0
+    assert len(stats.folds) == 1 and abs(stats.folds[0] - 1) < 0.02
+    assert "after a fold" in stats.stopped
+    t_end, z_end = seen[-1]
+    assert t_end < 0 and z_end < -1
+    for t, z in seen:
+        assert abs(z * z + t - 1) < 1e-10

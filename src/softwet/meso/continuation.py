@@ -5,9 +5,14 @@ parameter itself for ``lam_inf``, ``gamma_SV1`` and ``volume``. Tangent: [G_z, G
 tau = [0; 1]; predictor z + ds tau; corrector: Newton on G = 0 and the arclength condition, with
 the doubly bordered Jacobian solved by block elimination (one banded LU per iteration; G_t is
 the exact parameter derivative of the discrete equations). The step adapts to the number of
-corrector iterations; folds are detected as sign changes of dt/ds. The mesh follows the contact
-line (it dilates, problem.py) and is rebuilt when it is stretched too much or the domain no
-longer fits ell_ec.
+corrector iterations; folds are detected as sign changes of dt/ds, and a branch that turns back
+at a fold ends when it leaves the parameter interval. The mesh follows the contact line (it
+dilates, problem.py) and is rebuilt when it is stretched too much or the domain no longer fits
+ell_ec.
+
+``follow`` is the generic engine: it works on any family t -> problem whose problems offer
+``residual_jacobian(z)`` (residual and a ``Bordered`` Jacobian), ``dresidual(z, name)``,
+``scale(z)`` and ``admissible(z)``.
 """
 
 from __future__ import annotations
@@ -22,20 +27,12 @@ import numpy as np
 import xarray as xr
 
 from softwet.errors import ConvergenceError, ParameterError
-from softwet.meso.equilibrium import (
-    ELL_START,
-    State,
-    adapt,
-    cold_start,
-    full_fields,
-    homotopy,
-    result_from_state,
-    solve,
-)
+from softwet.io.netcdf import netcdf_attrs
+from softwet.meso.equilibrium import State, adapt, full_fields, initial_state, result_from_state
 from softwet.meso.mesh import MeshOptions
 from softwet.meso.params import MesoParams
 from softwet.meso.problem import CONTINUATION_PARAMS, MesoProblem
-from softwet.meso.solver import SolverOptions, SolverStats, _norms
+from softwet.meso.solver import SolverOptions, SolverStats, _norms, newton
 
 SCALARS = ("theta_L_deg", "r", "ell_ec_over_r", "ridge_height", "xi_integral", "energy",
            "pressure", "volume", "theta_max_slope_deg", "theta_Y_inf_deg", "lam_in", "lam_out",
@@ -66,10 +63,14 @@ class ContinuationOptions:
             raise ParameterError("ds0", self.ds0, "0 < ds_min <= ds0 <= ds_max")
         if self.max_step is not None and not self.max_step > 0:
             raise ParameterError("max_step", self.max_step, "a value > 0")
+        if self.max_points < 2:
+            raise ParameterError("max_points", self.max_points, "max_points >= 2")
 
 
 @dataclass
 class BranchStats:
+    """What a continuation run did (folds as values of t)."""
+
     points: int = 0
     steps_rejected: int = 0
     corrector_iterations: int = 0
@@ -79,21 +80,11 @@ class BranchStats:
     stopped: str = ""
 
 
-def _problem(state: State, name: str, t: float) -> MesoProblem:
-    pr = state.problem
-    return MesoProblem(state.params.with_(**{name: _from_t(name, t)}), pr.X, pr.i_pin,
-                       pr.symmetric)
-
-
-def _weights(n: int) -> float:
-    return 1.0 / n
-
-
-def _tangent(pr: MesoProblem, z: np.ndarray, name: str, prev: tuple | None) -> tuple:
-    """Unit tangent (tau_z, tau_t) oriented along ``prev`` (or increasing t)."""
+def _tangent(pr: Any, z: np.ndarray, name: str, prev: tuple | None) -> tuple:
+    """Unit tangent (tau_z, tau_t) oriented along ``prev`` (or with tau_t > 0)."""
     _, J = pr.residual_jacobian(z)
     Gt = pr.dresidual(z, name)
-    wz = _weights(z.size)
+    wz = 1.0 / z.size  # the state part of the arclength norm is an average over the unknowns
     if prev is None:
         tz, tt = -J.solve(Gt), 1.0
     else:
@@ -109,14 +100,14 @@ def _tangent(pr: MesoProblem, z: np.ndarray, name: str, prev: tuple | None) -> t
     return tz, tt
 
 
-def _correct(state: State, name: str, zp: np.ndarray, tp: float, tau: tuple,
+def _correct(family: Callable[[float], Any], name: str, zp: np.ndarray, tp: float, tau: tuple,
              solver: SolverOptions, max_iter: int) -> tuple[np.ndarray, float, int]:
     """Newton on G(z, t) = 0 with the arclength condition tau . ((z, t) - (zp, tp)) = 0."""
     z, t = zp.copy(), tp
-    wz = _weights(z.size)
+    wz = 1.0 / z.size
     history: list[float] = []
     for it in range(max_iter + 1):
-        pr = _problem(state, name, t)
+        pr = family(t)
         if not pr.admissible(z):
             raise ConvergenceError("corrector left the admissible states", history)
         G, J = pr.residual_jacobian(z)
@@ -132,6 +123,82 @@ def _correct(state: State, name: str, zp: np.ndarray, tp: float, tau: tuple,
         d = K.solve(np.concatenate([G, [arc]]))
         z, t = z - d[:-1], t - d[-1]
     raise ConvergenceError(f"corrector: no convergence in {max_iter} iterations", history)
+
+
+Adapt = Callable[[Callable[[float], Any], np.ndarray, float], tuple]
+
+
+def follow(family: Callable[[float], Any], z: np.ndarray, t0: float, t1: float, name: str,
+           solver: SolverOptions, opts: ContinuationOptions, *, adapt: Adapt | None = None,
+           on_point: Callable[[Any, np.ndarray, float], None] | None = None) -> BranchStats:
+    """Follow the solutions of family(t).residual(z) = 0 from the solution z at t0 towards t1.
+
+    ``adapt(family, z, t) -> (family, z, changed)`` may rebuild the discretisation after a
+    point; ``on_point(problem, z, t)`` sees every point, the first included.
+    """
+    stats = BranchStats()
+    clock = time.perf_counter()
+    direction = math.copysign(1.0, t1 - t0)
+    lo, hi = min(t0, t1), max(t0, t1)
+    span = hi - lo
+
+    def accept(z: np.ndarray, t: float) -> None:
+        stats.points += 1
+        if on_point is not None:
+            on_point(family(t), z, t)
+
+    t = t0
+    accept(z, t)
+    tz, tt = _tangent(family(t), z, name, None)
+    tau = (tz * direction, tt * direction)
+    ds = opts.ds0
+    while True:
+        if stats.points >= opts.max_points:
+            stats.stopped = f"max_points = {opts.max_points} reached"
+            break
+        if opts.max_step is not None and abs(tau[1]) > 0:
+            ds = min(ds, opts.max_step / abs(tau[1]))
+        zp, tp = z + ds * tau[0], t + ds * tau[1]
+        last = (tp - t1) * direction >= 0
+        try:
+            if last:  # land exactly on the end value from the interpolated predictor
+                pr = family(t1)
+                frac = (t1 - t) / (tp - t)
+                zn, st = newton(pr.residual_jacobian, z + frac * ds * tau[0], pr.scale,
+                                pr.admissible, solver, what="landing Newton")
+                it, tn = st.iterations, t1
+            else:
+                zn, tn, it = _correct(family, name, zp, tp, tau, solver, opts.max_corrector)
+        except (ConvergenceError, ParameterError, ValueError, np.linalg.LinAlgError) as err:
+            stats.steps_rejected += 1
+            ds /= 2
+            if ds < opts.ds_min:
+                stats.stopped = f"step size below ds_min at t = {t:.6g}: {err}"
+                break
+            continue
+        stats.corrector_iterations += it
+        changed = False
+        if adapt is not None:
+            family, zn, changed = adapt(family, zn, tn)
+            stats.remeshes += bool(changed)
+        prev = tau
+        tau = _tangent(family(tn), zn, name, None if changed else prev)
+        if changed and tau[1] * prev[1] < 0:  # no state tangent to orient by: keep dt/ds
+            tau = (-tau[0], -tau[1])
+        if prev[1] * tau[1] < 0:
+            stats.folds.append(tn)
+        z, t = zn, tn
+        accept(z, t)
+        if last:
+            break
+        if not lo - 1e-12 * max(span, 1.0) <= t <= hi + 1e-12 * max(span, 1.0):
+            stats.stopped = f"the branch left [{lo:.6g}, {hi:.6g}] at t = {t:.6g}"
+            if stats.folds:
+                stats.stopped += f" after a fold at t = {stats.folds[-1]:.6g}"
+            break
+        ds = min(opts.ds_max, ds * (1.6 if it <= 3 else 1.0 if it <= 5 else 0.6))
+    stats.seconds = time.perf_counter() - clock
+    return stats
 
 
 def branch(params: MesoParams | None = None, param: str = "ell_ec", start: float | None = None,
@@ -152,87 +219,43 @@ def branch(params: MesoParams | None = None, param: str = "ell_ec", start: float
         raise ParameterError("param", param, f"one of {CONTINUATION_PARAMS}")
     params = (params or MesoParams()).with_(**changes)
     mesh, solver = mesh or MeshOptions(), solver or SolverOptions()
-    current = params.flat()[param]
-    start = current if start is None else start
+    start = params.flat()[param] if start is None else start
     if stop is None:
         raise ParameterError("stop", stop, "a parameter value")
     params = params.with_(**{param: start})
     t0, t1 = _to_t(param, start), _to_t(param, stop)
     if t0 == t1:
         raise ParameterError("stop", stop, f"a value different from start = {start}")
-    span = abs(t1 - t0)
     if min_points and max_step is None:
-        max_step = span / max(min_points - 1, 1)
+        max_step = abs(t1 - t0) / max(min_points - 1, 1)
     opts = options or ContinuationOptions(ds_max=min(0.5, max_step or 0.5),
                                           ds0=min(0.05, max_step or 0.05), max_step=max_step)
-    direction = math.copysign(1.0, t1 - t0)
-    stats = BranchStats()
-    clock = time.perf_counter()
 
-    # first point: a stiff cold start and homotopy if needed
-    first = params if params.ell_ec <= ELL_START else params.with_(ell_ec=ELL_START)
-    state = cold_start(first, mesh, solver, symmetric)
-    if first is not params:
-        state = homotopy(state, params, mesh, solver)
+    def family_on(pr: MesoProblem) -> Callable[[float], MesoProblem]:
+        return lambda t: MesoProblem(params.with_(**{param: _from_t(param, t)}), pr.X,
+                                     pr.i_pin, pr.symmetric)
+
+    def remesh(family: Callable, z: np.ndarray, t: float) -> tuple:
+        pr = family(t)
+        new = adapt(State(pr, z, SolverStats()), mesh, solver)
+        changed = new.problem.X is not pr.X
+        return (family_on(new.problem) if changed else family), new.z, changed
+
     records, fields = [], []
 
-    def record(st: State, t: float) -> None:
-        res = result_from_state(st, mesh)
-        row = {k: res.summary()[k] for k in SCALARS}
+    def on_point(pr: MesoProblem, z: np.ndarray, t: float) -> None:
+        summary = result_from_state(State(pr, z, SolverStats()), mesh).summary()
+        row = {k: summary[k] for k in SCALARS}
         row[param] = _from_t(param, t)
         records.append(row)
-        fields.append(full_fields(st.problem, st.z))
-        stats.points += 1
+        fields.append(full_fields(pr, z))
         if progress is not None:
-            progress(min(abs(t - t0) / span, 1.0), row)
+            progress(min(abs(t - t0) / abs(t1 - t0), 1.0), row)
 
-    t = t0
-    record(state, t)
-    tau = _tangent(state.problem, state.z, param, None)
-    tau = (tau[0] * direction, tau[1] * direction)
-    ds = opts.ds0
-    while stats.points < opts.max_points:
-        if max_step is not None and abs(tau[1]) > 0:
-            ds = min(ds, max_step / abs(tau[1]))
-        zp, tp = state.z + ds * tau[0], t + ds * tau[1]
-        last = (tp - t1) * direction >= 0
-        try:
-            if last:  # land exactly on the end value
-                pr = _problem(state, param, t1)
-                frac = (t1 - t) / (tp - t)
-                z, st = solve(pr, state.z + frac * ds * tau[0], solver)
-                it, tn = st.iterations, t1
-            else:
-                z, tn, it = _correct(state, param, zp, tp, tau, solver, opts.max_corrector)
-        except (ConvergenceError, ParameterError, ValueError, np.linalg.LinAlgError) as err:
-            stats.steps_rejected += 1
-            ds /= 2
-            if ds < opts.ds_min:
-                stats.stopped = f"step size below ds_min at {param} = {_from_t(param, t):.6g}: {err}"
-                break
-            continue
-        stats.corrector_iterations += it
-        new = State(_problem(state, param, tn), z, state.r_mesh, SolverStats())
-        before = new.problem.X
-        new = adapt(new, mesh, solver)
-        remeshed = new.problem.X is not before
-        stats.remeshes += remeshed
-        prev_tt = tau[1]
-        tau = _tangent(new.problem, new.z, param, None if remeshed else tau)
-        if remeshed and tau[1] * prev_tt < 0:
-            tau = (-tau[0], -tau[1])
-        if prev_tt * tau[1] < 0:
-            stats.folds.append(_from_t(param, tn))
-        state, t = new, tn
-        record(state, t)
-        if last:
-            break
-        ds = min(opts.ds_max, ds * (1.6 if it <= 3 else 1.0 if it <= 5 else 0.6))
-        if (t - t1) * direction >= 0:
-            break
-    else:
-        stats.stopped = f"max_points = {opts.max_points} reached"
-    stats.seconds = time.perf_counter() - clock
+    state = initial_state(params, mesh, solver, symmetric)
+    stats = follow(family_on(state.problem), state.z, t0, t1, param, solver, opts,
+                   adapt=remesh, on_point=on_point)
+    stats.folds = [_from_t(param, t) for t in stats.folds]
     return _dataset(params, param, records, fields, n_profiles, stats)
 
 
@@ -252,7 +275,7 @@ def _dataset(params: MesoParams, param: str, records: list[dict], fields: list[t
         ds["profile_point"] = ("profile", idx)
         for k, v in prof.items():
             ds[k] = (("profile", "x_profile"), v)
-    attrs = {k: (int(v) if isinstance(v, bool) else v) for k, v in params.flat().items()}
+    attrs = netcdf_attrs(params.flat())
     attrs.update(kind="meso_branch", param=param, points=stats.points,
                  steps_rejected=stats.steps_rejected,
                  corrector_iterations=stats.corrector_iterations, remeshes=stats.remeshes,

@@ -3,8 +3,9 @@
 ``equilibrium()`` minimises the discrete energy (softwet.meso.energy) subject to the volume
 constraint with Newton's method on the bordered banded Jacobian. A cold start is a circular cap
 at Young's angle on the flat prestretched substrate; soft substrates (whose equilibrium is far
-from that guess) are reached by a homotopy in log ell_ec from a stiff state, and the mesh is
-rebuilt around the contact line whenever it has moved (or the domain became too short).
+from that guess) are reached by a homotopy in log ell_ec from a stiff state. The mesh dilates with
+the contact line (problem.py) and is rebuilt when it is stretched too much or the domain no
+longer fits ell_ec.
 """
 
 from __future__ import annotations
@@ -39,7 +40,6 @@ class State:
 
     problem: MesoProblem
     z: np.ndarray
-    r_mesh: float
     stats: SolverStats
 
     @property
@@ -91,16 +91,24 @@ def adapt(state: State, mesh: MeshOptions, solver: SolverOptions, max_remesh: in
             return state
         new = make_problem(p, r, mesh, pr.symmetric)
         z, st = solve(new, new.interpolate(pr, z), solver, state.stats)
-        state = State(new, z, r, st)
+        state = State(new, z, st)
     return state
 
 
 def cold_start(params: MesoParams, mesh: MeshOptions, solver: SolverOptions,
                symmetric: bool) -> State:
-    r0 = initial_radius(params)
-    problem = make_problem(params, r0, mesh, symmetric)
+    problem = make_problem(params, initial_radius(params), mesh, symmetric)
     z, st = solve(problem, problem.cap_state(), solver)
-    return adapt(State(problem, z, r0, st), mesh, solver)
+    return adapt(State(problem, z, st), mesh, solver)
+
+
+def initial_state(params: MesoParams, mesh: MeshOptions, solver: SolverOptions,
+                  symmetric: bool) -> State:
+    """Converged state for ``params``: cold start at ell_ec <= ELL_START, then homotopy."""
+    if params.ell_ec <= ELL_START:
+        return cold_start(params, mesh, solver, symmetric)
+    state = cold_start(params.with_(ell_ec=ELL_START), mesh, solver, symmetric)
+    return homotopy(state, params, mesh, solver)
 
 
 def resolve(state: State, params: MesoParams, mesh: MeshOptions, solver: SolverOptions,
@@ -121,7 +129,7 @@ def resolve(state: State, params: MesoParams, mesh: MeshOptions, solver: SolverO
     st_all = SolverStats()
     st_all.merge(state.stats)
     st_all.merge(st)
-    return adapt(State(new, z, state.r_mesh, st_all), mesh, solver)
+    return adapt(State(new, z, st_all), mesh, solver)
 
 
 def homotopy(state: State, target: MesoParams, mesh: MeshOptions, solver: SolverOptions,
@@ -312,8 +320,4 @@ def equilibrium(params: MesoParams | None = None, *, mesh: MeshOptions | None = 
     params = (params or MesoParams()).with_(**changes)
     mesh = mesh or MeshOptions()
     solver = solver or SolverOptions()
-    start = params if params.ell_ec <= ELL_START else params.with_(ell_ec=ELL_START)
-    state = cold_start(start, mesh, solver, symmetric)
-    if start is not params:
-        state = homotopy(state, params, mesh, solver)
-    return result_from_state(state, mesh)
+    return result_from_state(initial_state(params, mesh, solver, symmetric), mesh)

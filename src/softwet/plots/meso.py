@@ -14,9 +14,6 @@ import xarray as xr
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
-from softwet.errors import ParameterError
-from softwet.physics import SurfaceEnergies
-
 if TYPE_CHECKING:
     from softwet.meso.equilibrium import MesoEquilibrium
 
@@ -101,23 +98,12 @@ def branch_param(ds: xr.Dataset) -> str:
 
 
 def _young_angles(ds: xr.Dataset, param: str) -> np.ndarray | None:
-    """Young's angle at the prestretch per point: the variable, else from the attributes."""
+    """Young's angle at the prestretch per point (variable or attribute), if recorded."""
     if "theta_Y_inf_deg" in ds.data_vars:
         return np.broadcast_to(ds["theta_Y_inf_deg"].values, ds["theta_L_deg"].shape)
     if "theta_Y_inf_deg" in ds.attrs:
         return np.full(ds["theta_L_deg"].shape, float(ds.attrs["theta_Y_inf_deg"]))
-    names = ("gamma_LV", "gamma_SL0", "gamma_SL1", "gamma_SV1", "gamma_SV0", "lam_inf")
-    try:
-        base = SurfaceEnergies(theta_Y0=None, **{k: float(ds.attrs[k]) for k in names})
-        if param not in ("lam_inf", "gamma_SV1"):
-            return np.full(ds["theta_L_deg"].shape, float(base.theta_Y(base.lam_inf)))
-        out = []
-        for v in ds[param].values:
-            s = base.with_(**{param: float(v)})
-            out.append(float(s.theta_Y(s.lam_inf)))
-        return np.asarray(out)
-    except (KeyError, ParameterError):
-        return None
+    return None
 
 
 def plot_branch(ds: xr.Dataset, path: str | os.PathLike[str] | None = None, *,
