@@ -174,31 +174,47 @@ class MesoEnergy:
         G[:, 2] += w * gpsi[1]
         return G.ravel()
 
-    def gradient_and_hessian(self, y: np.ndarray, par: dict) -> tuple[np.ndarray, np.ndarray]:
-        """Gradient and Hessian in LAPACK banded storage ab[u + i - j, j] = H[i, j], (l, u) = BANDS."""
+    def _hessian_parts(self, y: np.ndarray, par: dict) -> tuple:
+        """Gradient, element Hessians (ne, 6, 6) on the dofs of nodes (e, e+1), nodal Winkler
+        Hessians (4 entries, (xi, u) x (xi, u)) times the weights."""
         gen = _generated(self.long_wave)
         loc, z = self._locals(y)
         pv = [par[k] for k in PARAMS]
         res = gen["grad_hess"](*loc, *pv)
         ge = np.stack(res[:5], axis=1)
         he = np.stack(res[5:], axis=1).reshape(-1, 5, 5)
-        w = self.weights
         G = self._assemble_grad(ge, z, gen["psi_grad"](z[:, 1], z[:, 2], self.x, *pv))
         B = self._B()
         Ke = self.dx[:, None, None] * (B.transpose(0, 2, 1) @ he @ B)
+        hp = gen["psi_hess"](z[:, 1], z[:, 2], self.x, *pv)
+        return G, Ke, [self.weights * h for h in hp]
+
+    def gradient_and_hessian(self, y: np.ndarray, par: dict) -> tuple[np.ndarray, np.ndarray]:
+        """Gradient and Hessian in LAPACK banded storage ab[u + i - j, j] = H[i, j], (l, u) = BANDS."""
+        G, Ke, hp = self._hessian_parts(y, par)
         l, u = BANDS
-        N = self.n * NFIELD
-        ab = np.zeros((l + u + 1, N))
+        ab = np.zeros((l + u + 1, self.n * NFIELD))
         base = NFIELD * np.arange(self.n - 1)
         for a in range(2 * NFIELD):
             for b in range(2 * NFIELD):
                 ab[u + a - b, base + b] += Ke[:, a, b]
-        hp = gen["psi_hess"](z[:, 1], z[:, 2], self.x, *pv)
         node = NFIELD * np.arange(self.n)
         for a in range(2):
             for b in range(2):
-                ab[u + a - b, node + 1 + b] += w * hp[2 * a + b]
+                ab[u + a - b, node + 1 + b] += hp[2 * a + b]
         return G, ab
+
+    def gradient_and_hessian_coo(self, y: np.ndarray, par: dict) -> tuple[np.ndarray, ...]:
+        """Gradient and Hessian as COO triplets (rows, cols, values; duplicates to be summed)."""
+        G, Ke, hp = self._hessian_parts(y, par)
+        loc = NFIELD * np.arange(self.n - 1)[:, None] + np.arange(2 * NFIELD)[None, :]
+        rows = np.broadcast_to(loc[:, :, None], Ke.shape).ravel()
+        cols = np.broadcast_to(loc[:, None, :], Ke.shape).ravel()
+        node = NFIELD * np.arange(self.n)
+        nr = [node + 1 + a for a in range(2) for b in range(2)]
+        nc = [node + 1 + b for a in range(2) for b in range(2)]
+        return (G, np.concatenate([rows, *nr]), np.concatenate([cols, *nc]),
+                np.concatenate([Ke.ravel(), *hp]))
 
     def dgradient_dilation(self, y: np.ndarray, par: dict) -> np.ndarray:
         """d/de of the gradient when the mesh is dilated, x -> (1 + e) x, at e = 0.

@@ -1,0 +1,172 @@
+"""Adaptive variable-step BDF2 for implicit systems F(y, y') = 0 (the paper's time stepper).
+
+Each step solves F(y, (a0 y + a1 y_n + a2 y_n-1) / dt) = 0 by Newton's method with the
+Jacobian dF/dy + (a0/dt) dF/dy' (banded LAPACK or SuperLU, chosen by the system).
+Variable-step coefficients, with w = dt / dt_prev:
+a0 = (1 + 2w) / (1 + w), a1 = -(1 + w), a2 = w^2 / (1 + w); the first step is backward Euler.
+The local error is estimated from the difference to the quadratic extrapolation of the last three
+solutions (for constant steps the BDF2 error is 2/11 of it), measured on the differential unknowns
+in the weighted RMS norm with atol + rtol |y|; steps are rejected when it exceeds 1, when Newton
+fails, or (with an energy) when the energy would increase. Step sizes change by at most
+``max_growth`` per step, so that they can span many decades over a run.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from softwet.errors import ConvergenceError, ParameterError
+
+ERROR_CONSTANT = 2.0 / 11.0
+
+
+class IntegrationError(ConvergenceError):
+    """Time stepping cannot proceed (step size below its minimum)."""
+
+
+@dataclass(frozen=True)
+class StepOptions:
+    """Tolerances and limits of the BDF2 integrator."""
+
+    rtol: float = 1e-4
+    atol: float = 1e-7
+    dt0: float = 1e-6
+    dt_min: float = 1e-14
+    dt_max: float = math.inf
+    max_growth: float = 2.0
+    newton_tol: float = 1e-3   # on the weighted RMS norm of the Newton update (error-test units)
+    max_newton: int = 8
+    energy_slack: float = 1e-12  # relative increase tolerated as round-off
+
+    def __post_init__(self) -> None:
+        if not (0 < self.rtol < 1):
+            raise ParameterError("rtol", self.rtol, "0 < rtol < 1")
+        if not self.atol > 0:
+            raise ParameterError("atol", self.atol, "atol > 0")
+        if not (0 < self.dt_min <= self.dt0 <= self.dt_max):
+            raise ParameterError("dt0", self.dt0, "dt_min <= dt0 <= dt_max, all > 0")
+        if not self.max_growth > 1:
+            raise ParameterError("max_growth", self.max_growth, "max_growth > 1")
+
+
+@dataclass
+class BDF2State:
+    """Everything needed to continue a run (checkpointed as it is)."""
+
+    t: float
+    y: np.ndarray
+    dt: float
+    history: list[tuple[float, np.ndarray]] = field(default_factory=list)  # earlier (t, y)
+    steps: int = 0
+    rejected: int = 0
+    rejected_energy: int = 0
+    newton_iterations: int = 0
+    linear_solves: int = 0
+    seconds: float = 0.0
+
+    def stats(self) -> dict[str, Any]:
+        d = asdict(self)
+        for k in ("y", "history"):
+            d.pop(k)
+        return d
+
+
+def _coefficients(dt: float, dt_prev: float | None) -> tuple[float, float, float]:
+    if dt_prev is None:
+        return 1.0, -1.0, 0.0
+    w = dt / dt_prev
+    return (1 + 2 * w) / (1 + w), -(1 + w), w**2 / (1 + w)
+
+
+def _predict(st: BDF2State, t: float) -> np.ndarray:
+    """Extrapolation of the last (up to) three solutions to time t."""
+    pts = [*st.history[-2:], (st.t, st.y)]
+    ts = [p[0] for p in pts]
+    out = np.zeros_like(st.y)
+    for i, (ti, yi) in enumerate(pts):
+        L = 1.0
+        for j, tj in enumerate(ts):
+            if j != i:
+                L *= (t - tj) / (ti - tj)
+        out += L * yi
+    return out
+
+
+def bdf2(system: Any, st: BDF2State, t_end: float, opts: StepOptions,
+         differential: np.ndarray, energy: Callable[[np.ndarray], float] | None = None,
+         on_step: Callable[[BDF2State], bool | None] | None = None) -> BDF2State:
+    """Advance ``st`` to ``t_end`` (exactly); ``on_step`` may return True to stop early.
+
+    ``system`` has ``residual(y, yp)`` and ``solve_linear(y, cj, rhs)`` (the Newton solve with
+    dF/dy + cj dF/dy'); ``differential`` masks the
+    unknowns that enter the error estimate. Raises IntegrationError (the state keeps the last
+    accepted step) when the step size falls below ``dt_min``.
+    """
+    clock = time.perf_counter()
+    e_now = energy(st.y) if energy is not None else None
+    while st.t < t_end * (1 - 1e-15) - 1e-300:
+        dt = min(st.dt, t_end - st.t)
+        dt_prev = st.t - st.history[-1][0] if st.history else None
+        a0, a1, a2 = _coefficients(dt, dt_prev)
+        base = a1 * st.y + (a2 * st.history[-1][1] if st.history else 0.0)
+        y = _predict(st, st.t + dt) if st.history else st.y.copy()
+        wt = opts.atol + opts.rtol * np.abs(st.y)
+        ok, reason, prev = False, "", math.inf
+        for _ in range(opts.max_newton):
+            R = system.residual(y, (a0 * y + base) / dt)
+            try:
+                d = system.solve_linear(y, a0 / dt, R)
+            except (RuntimeError, np.linalg.LinAlgError) as err:  # singular matrix
+                reason = str(err)
+                break
+            st.linear_solves += 1
+            st.newton_iterations += 1
+            y = y - d
+            if not np.all(np.isfinite(y)):
+                reason = "non-finite Newton iterate"
+                break
+            dn = math.sqrt(np.mean((d[differential] / wt[differential]) ** 2))
+            # converged, or stagnating at the round-off level well inside the error test
+            if dn < opts.newton_tol or (dn < 1e-2 and dn > 0.5 * prev):
+                ok = True
+                break
+            prev = dn
+        else:
+            reason = f"Newton did not converge in {opts.max_newton} iterations"
+        if ok and st.history:
+            est = ERROR_CONSTANT * (y - _predict(st, st.t + dt))
+            err = math.sqrt(np.mean((est[differential] / wt[differential]) ** 2))
+        else:
+            err = 0.5 if ok else math.inf
+        if ok and err <= 1 and energy is not None:
+            e_new = energy(y)
+            if e_new > e_now + opts.energy_slack * max(abs(e_now), 1.0):
+                ok, reason = False, "energy would increase"
+                st.rejected_energy += 1
+        if not ok or err > 1:
+            st.rejected += 1
+            st.dt = dt * (0.25 if not ok else max(0.2, 0.9 * err ** (-1 / 3)))
+            if st.dt < opts.dt_min:
+                st.seconds += time.perf_counter() - clock
+                raise IntegrationError(
+                    f"step size {st.dt:.3g} below dt_min = {opts.dt_min:g} at t = {st.t:.6g} "
+                    f"({reason or f'error estimate {err:.3g}'})", [])
+            continue
+        st.history = [*st.history[-1:], (st.t, st.y)]
+        st.t, st.y = st.t + dt, y
+        if energy is not None:
+            e_now = e_new
+        st.steps += 1
+        grow = opts.max_growth if err == 0 else min(opts.max_growth, 0.9 * err ** (-1 / 3))
+        if dt == st.dt:  # a step shortened to land on t_end leaves the controller's dt as it is
+            st.dt = min(opts.dt_max, dt * max(grow, 0.2))
+        if on_step is not None and on_step(st):
+            break
+    st.seconds += time.perf_counter() - clock
+    return st

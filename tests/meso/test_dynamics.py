@@ -1,0 +1,129 @@
+"""The semi-discrete gradient dynamics and the BDF2 integrator (claims.md items 10-12)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from softwet.errors import ParameterError
+from softwet.meso.dynamics import Kinetics, MesoDynamics
+from softwet.meso.integrate import BDF2State, IntegrationError, StepOptions, bdf2
+from softwet.meso.params import MesoParams
+
+P = MesoParams(ell_ec=0.3, h_a=0.01).with_(lam_inf=1.2, gamma_SV1=1.0)
+
+
+def _system(periodic: bool, n: int = 25, kin: Kinetics | None = None):
+    kin = kin or Kinetics(2.0, 3.0)
+    rng = np.random.default_rng(0)
+    if periodic:
+        x = np.sort(rng.uniform(-1, 1, n))
+        return MesoDynamics(P, x, kin, period=2.5), rng
+    x = np.sort(rng.uniform(-1, 1, n))
+    return MesoDynamics(P, x, kin), rng
+
+
+def _fields(d):
+    x = d.x
+    h = 0.02 + 0.1 * np.exp(-4 * x**2)
+    return h, 0.01 * np.cos(x), d.du * x + (0 if d.periodic else 0.01 * np.sin(2 * x) * (1 - x**2))
+
+
+def _diff(d):
+    m = np.ones(d.N, bool)
+    m[d.algebraic] = False
+    return m
+
+
+@pytest.mark.parametrize("periodic", [False, True])
+def test_jacobian_matches_finite_differences(periodic):
+    d, rng = _system(periodic)
+    y = d.state(*_fields(d)) + 1e-3 * rng.standard_normal(d.N)
+    y[d.dirichlet] = 0.0
+    yp = 0.1 * rng.standard_normal(d.N)
+    cj, e = 7.0, 1e-7
+    J = d.jacobian(y, cj).toarray()
+    fd = np.empty_like(J)
+    for k in range(d.N):
+        dy = np.zeros(d.N)
+        dy[k] = e
+        fd[:, k] = (d.residual(y + dy, yp + cj * dy) - d.residual(y - dy, yp - cj * dy)) / (2 * e)
+    assert np.abs(J - fd).max() < 1e-6 * np.abs(J).max()
+
+
+@pytest.mark.parametrize("periodic", [False, True])
+def test_energy_rate_is_minus_dissipation_and_mass_is_conserved(periodic):
+    # dF/dt = -(D_h + D_xi + D_u) along the semi-discrete flow (fig:dynamics (d))
+    d, _ = _system(periodic)
+    y = d.state(*_fields(d))
+    R = d.split(d.residual(y, np.zeros(d.N)))
+    yp = np.zeros((d.n, 4))
+    yp[:, :3] = -R[:, :3] / d.w[:, None]
+    if not periodic:
+        yp[[0, -1], 2] = 0.0
+    yp = yp.ravel()
+    G = d._nodal(d.energy.gradient(d.energy_state(y), d.par))  # exact dF/d(h, xi, u)
+    rate = float(np.sum(G * d.split(yp)[:, :3]))
+    D = sum(d.dissipation(y).values())
+    assert rate == pytest.approx(-D, rel=1e-12)
+    assert abs(np.dot(d.w, d.split(yp)[:, 0])) < 1e-14
+
+
+def _run(d, y, t_end, **kw):
+    st = BDF2State(0.0, y, kw.pop("dt0", 1e-5))
+    steps = [(0.0, d.free_energy(y), d.volume(y))]
+    bdf2(d, st, t_end, StepOptions(**kw), _diff(d), energy=d.free_energy,
+         on_step=lambda s: steps.append((s.t, d.free_energy(s.y), d.volume(s.y))) and None)
+    return st, np.array(steps)
+
+
+def test_bdf2_conserves_volume_and_decreases_energy():
+    d, _ = _system(False, 60, Kinetics(1.0, 1.0))
+    st, hist = _run(d, d.state(*_fields(d)), 50.0, rtol=1e-4, atol=1e-8)
+    assert st.steps > 10
+    assert np.all(np.diff(hist[:, 1]) <= 1e-12 * abs(hist[0, 1]))
+    assert np.abs(hist[:, 2] / hist[0, 2] - 1).max() < 1e-12
+
+
+def test_substrate_integral_decays_exponentially():
+    # claims.md item 10: d/dt int xi dx = -(kappa / zeta) int xi dx (scenario 4)
+    p = MesoParams(ell_ec=0.5, h_a=0.01)
+    x = np.linspace(-4, 4, 61)
+    zeta = 2.0
+    d = MesoDynamics(p, x, Kinetics(1.0, zeta))
+    y = d.state(np.full_like(x, p.h_a), 0.01 * np.exp(-(x / 0.3) ** 2), d.du * x)
+    xi0 = d.xi_integral(y)
+    rate = p.kappa / zeta
+    st = BDF2State(0.0, y, 1e-6)
+    t_end = 2 / rate
+    bdf2(d, st, t_end, StepOptions(rtol=1e-10, atol=1e-14), _diff(d), energy=d.free_energy)
+    assert d.xi_integral(st.y) == pytest.approx(xi0 * math.exp(-rate * t_end), rel=1e-6)
+
+
+def test_bdf2_is_second_order():
+    d, _ = _system(False, 40, Kinetics(1.0, 1.0))
+    y0 = d.state(*_fields(d))
+    t_end = 0.02
+
+    def fixed(dt):
+        st = BDF2State(0.0, y0.copy(), dt)
+        bdf2(d, st, t_end, StepOptions(rtol=0.9, atol=1e3, dt0=dt, dt_max=dt), _diff(d))
+        return st.y
+
+    ref = fixed(t_end / 1024)
+    errs = [np.abs(fixed(t_end / n) - ref)[_diff(d)].max() for n in (16, 32, 64)]
+    orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    assert np.all(orders > 1.8), orders
+
+
+def test_bad_input_and_failure_are_reported():
+    with pytest.raises(ParameterError, match="zeta"):
+        Kinetics(zeta=0.0)
+    with pytest.raises(ParameterError, match="rtol"):
+        StepOptions(rtol=2.0)
+    d, _ = _system(False)
+    st = BDF2State(0.0, d.state(*_fields(d)), 1e-3)
+    with pytest.raises(IntegrationError, match="dt_min"):
+        bdf2(d, st, 1.0, StepOptions(dt0=1e-3, dt_min=1e-3, max_newton=1, newton_tol=1e-30),
+             _diff(d))
+    assert st.t == 0.0 and st.rejected >= 1  # nothing accepted, nothing lost
