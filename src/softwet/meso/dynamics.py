@@ -22,11 +22,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sps
 import scipy.sparse.linalg as spla
-from scipy.linalg import solve_banded
+from scipy.linalg.lapack import dgbtrf, dgbtrs
 
 from softwet.errors import ParameterError
 from softwet.meso.energy import NFIELD, MesoEnergy, nodal_weights
@@ -47,6 +48,25 @@ class Kinetics:
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise ParameterError(name, v, "a finite value > 0")
+
+
+class BandedLU:
+    """LAPACK banded LU of a matrix given as COO triplets (duplicates summed)."""
+
+    def __init__(self, rows: np.ndarray, cols: np.ndarray, vals: np.ndarray, n: int,
+                 b: int) -> None:
+        ab = np.zeros((3 * b + 1, n))  # gbtrf needs b extra rows for the fill-in
+        np.add.at(ab, (2 * b + rows - cols, cols), vals)
+        self.lu, self.piv, info = dgbtrf(ab, b, b)
+        if info != 0:
+            raise np.linalg.LinAlgError(f"singular Jacobian (gbtrf info = {info})")
+        self.b = b
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        x, info = dgbtrs(self.lu, self.b, self.b, rhs, self.piv)
+        if info != 0:
+            raise np.linalg.LinAlgError(f"gbtrs info = {info}")
+        return x
 
 
 class MesoDynamics:
@@ -79,7 +99,6 @@ class MesoDynamics:
         idx = NDYN * np.arange(self.n)
         self.algebraic = idx + 3
         self.dirichlet = np.array([] if self.periodic else [2, self.N - 2], dtype=int)
-        self._jac_pattern = None
 
     # -- layout ---------------------------------------------------------------------------------
     def split(self, y: np.ndarray) -> np.ndarray:
@@ -138,16 +157,13 @@ class MesoDynamics:
         rows, cols, vals = self._jacobian_coo(y, cj)
         return sps.csc_matrix((vals, (rows, cols)), shape=(self.N, self.N))
 
-    def solve_linear(self, y: np.ndarray, cj: float, rhs: np.ndarray) -> np.ndarray:
-        """Solve (dF/dy + cj dF/dy') d = rhs: banded LAPACK (bandwidth 2 NDYN - 1) on open
-        domains, sparse LU on periodic ones (whose Jacobian wraps around)."""
+    def linearize(self, y: np.ndarray, cj: float) -> Any:
+        """Factorised dF/dy + cj dF/dy' with a ``solve(rhs)`` method: banded LAPACK LU (gbtrf,
+        bandwidth 2 NDYN - 1) on open domains, sparse LU on periodic ones (which wrap around)."""
         if self.periodic:
-            return spla.splu(self.jacobian(y, cj)).solve(rhs)
+            return spla.splu(self.jacobian(y, cj))
         rows, cols, vals = self._jacobian_coo(y, cj)
-        b = 2 * NDYN - 1
-        ab = np.zeros((2 * b + 1, self.N))
-        np.add.at(ab, (b + rows - cols, cols), vals)
-        return solve_banded((b, b), ab, rhs, check_finite=False)
+        return BandedLU(rows, cols, vals, self.N, 2 * NDYN - 1)
 
     def _jacobian_coo(self, y: np.ndarray, cj: float) -> tuple[np.ndarray, ...]:
         f = self.split(y)

@@ -1,7 +1,8 @@
 """Adaptive variable-step BDF2 for implicit systems F(y, y') = 0 (the paper's time stepper).
 
 Each step solves F(y, (a0 y + a1 y_n + a2 y_n-1) / dt) = 0 by Newton's method with the
-Jacobian dF/dy + (a0/dt) dF/dy' (banded LAPACK or SuperLU, chosen by the system).
+Jacobian dF/dy + (a0/dt) dF/dy' (banded LAPACK or SuperLU, chosen by the system), refreshed
+within a step only when Newton contracts slowly.
 Variable-step coefficients, with w = dt / dt_prev:
 a0 = (1 + 2w) / (1 + w), a1 = -(1 + w), a2 = w^2 / (1 + w); the first step is backward Euler.
 The local error is estimated from the difference to the quadratic extrapolation of the last three
@@ -67,6 +68,7 @@ class BDF2State:
     rejected: int = 0
     rejected_energy: int = 0
     newton_iterations: int = 0
+    jacobians: int = 0
     linear_solves: int = 0
     seconds: float = 0.0
 
@@ -103,8 +105,10 @@ def bdf2(system: Any, st: BDF2State, t_end: float, opts: StepOptions,
          on_step: Callable[[BDF2State], bool | None] | None = None) -> BDF2State:
     """Advance ``st`` to ``t_end`` (exactly); ``on_step`` may return True to stop early.
 
-    ``system`` has ``residual(y, yp)`` and ``solve_linear(y, cj, rhs)`` (the Newton solve with
-    dF/dy + cj dF/dy'); ``differential`` masks the
+    ``system`` has ``residual(y, yp)`` and ``linearize(y, cj)`` (a factorisation of
+    dF/dy + cj dF/dy' with ``solve(rhs)``; kept within a step while Newton contracts fast, so
+    every iterate solves the linearised equations with the step's own cj and the liquid volume
+    stays exact); ``differential`` masks the
     unknowns that enter the error estimate. Raises IntegrationError (the state keeps the last
     accepted step) when the step size falls below ``dt_min``.
     """
@@ -117,11 +121,14 @@ def bdf2(system: Any, st: BDF2State, t_end: float, opts: StepOptions,
         base = a1 * st.y + (a2 * st.history[-1][1] if st.history else 0.0)
         y = _predict(st, st.t + dt) if st.history else st.y.copy()
         wt = opts.atol + opts.rtol * np.abs(st.y)
-        ok, reason, prev = False, "", math.inf
+        ok, reason, prev, lin = False, "", math.inf, None
         for _ in range(opts.max_newton):
             R = system.residual(y, (a0 * y + base) / dt)
             try:
-                d = system.solve_linear(y, a0 / dt, R)
+                if lin is None:
+                    lin = system.linearize(y, a0 / dt)
+                    st.jacobians += 1
+                d = lin.solve(R)
             except (RuntimeError, np.linalg.LinAlgError) as err:  # singular matrix
                 reason = str(err)
                 break
@@ -136,6 +143,8 @@ def bdf2(system: Any, st: BDF2State, t_end: float, opts: StepOptions,
             if dn < opts.newton_tol or (dn < 1e-2 and dn > 0.5 * prev):
                 ok = True
                 break
+            if dn > 0.2 * prev:  # slow contraction: refresh the Jacobian
+                lin = None
             prev = dn
         else:
             reason = f"Newton did not converge in {opts.max_newton} iterations"
