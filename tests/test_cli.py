@@ -20,7 +20,8 @@ def invoke(*args: str) -> Result:
 
 
 @pytest.mark.parametrize("cmd", [[], ["meso"], ["meso", "equilibrium"], ["meso", "branch"],
-                                 ["run"]])
+                                 ["meso", "evolve"], ["plot"], ["plot", "kymograph"],
+                                 ["plot", "dissipation"], ["run"]])
 def test_help(cmd: list[str]) -> None:
     res = invoke(*cmd, "--help")
     assert res.exit_code == 0, res.output
@@ -114,3 +115,65 @@ def test_run(tmp_path) -> None:
     assert "liquid angle theta_L" in res.stdout
     assert {p.name for p in (tmp_path / "out").iterdir()} == {"softwet-result.nc",
                                                               "softwet-result.png"}
+
+
+EVOLVE = ["meso", "evolve", "--h-a", "5e-3", "--mesh-dx-cl", "1", "--mesh-growth", "0.2"]
+
+
+@pytest.fixture(scope="module")
+def evolve_run(tmp_path_factory):
+    d = tmp_path_factory.mktemp("evolve")
+    res = invoke(*EVOLVE, "--t-end", "1", "--snapshots", "6", "--out", str(d / "run.nc"))
+    return res, d
+
+
+def test_evolve_and_plots(evolve_run) -> None:
+    res, d = evolve_run
+    assert res.exit_code == 0, res.output
+    assert "liquid angle theta_L" in res.stdout and "wrote" in res.stderr
+    ds = read_netcdf(d / "run.nc")
+    assert ds.sizes["time"] == 7 and ds.attrs["kind"] == "meso_evolve"
+    res = invoke("plot", "kymograph", str(d / "run.nc"))
+    assert res.exit_code == 0, res.output
+    assert (d / "run-kymograph.png").stat().st_size > 1000
+    res = invoke("plot", "dissipation", str(d / "run.nc"), str(d / "run.nc"), "--labels", "a,b",
+                 "--which", "D_u,D_h,D_xi", "--out", str(d / "fig" / "diss.png"))
+    assert res.exit_code == 0, res.output
+    assert (d / "fig" / "diss.png").stat().st_size > 1000
+
+
+def test_evolve_times_and_config(tmp_path) -> None:
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("eta = 2.0\ntimes = [0.001, 0.01]\ninitial = \"substrate\"\n")
+    res = invoke(*EVOLVE, str(cfg), "--out", str(tmp_path / "t.nc"))
+    assert res.exit_code == 0, res.output
+    ds = read_netcdf(tmp_path / "t.nc")
+    assert list(ds["time"].values) == [0.0, 0.001, 0.01]
+    assert ds.attrs["eta"] == 2.0 and ds.attrs["initial"] == "substrate"
+
+
+@pytest.mark.parametrize("args, text", [
+    (["--out", "x.nc"], "t_end"),
+    (["--t-end", "1", "--out", "x.nc", "--snapshots", "3", "--times", "0.5"], "--times"),
+    (["--t-end", "1", "--out", "x.nc", "--initial", "film", "--film-height", "1"], "film_height"),
+    (["--t-end", "1", "--out", "x.nc", "--times", "a,b"], "--times"),
+    (["--t-end", "1"], "--out"),
+])
+def test_evolve_bad_input(args: list[str], text: str, tmp_path, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    res = invoke(*EVOLVE, *args)
+    assert res.exit_code == 2, res.output
+    assert "Error:" in res.stderr and text in res.stderr
+    assert "Traceback" not in res.output
+
+
+def test_evolve_integration_error_exit_code(monkeypatch, tmp_path) -> None:
+    from softwet.meso.evolve import EvolveError
+
+    def fail(**kw) -> None:
+        raise EvolveError("time integration failed: step size 1e-15 below dt_min")
+
+    monkeypatch.setattr("softwet.meso.evolve.evolve", fail)
+    res = invoke(*EVOLVE, "--t-end", "1", "--out", str(tmp_path / "x.nc"))
+    assert res.exit_code == 3
+    assert "Error: time integration failed" in res.stderr and "Traceback" not in res.output

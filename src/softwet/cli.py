@@ -1,4 +1,5 @@
-"""Command line: ``softwet meso equilibrium``, ``softwet meso branch`` and ``softwet run``.
+"""Command line: ``softwet meso equilibrium|branch|evolve``, ``softwet plot kymograph|dissipation``
+and ``softwet run``.
 
 Every command taking physical options accepts an optional TOML file (softwet.io.config) whose
 keys are defaults for its options; options given on the command line win. User errors print
@@ -17,9 +18,11 @@ from pathlib import Path
 from typing import Any
 
 import click
+from click.core import ParameterSource
 
 from softwet import __version__
 from softwet.errors import ConvergenceError, ParameterError
+from softwet.meso.integrate import StepOptions
 from softwet.meso.mesh import MeshOptions
 from softwet.meso.params import MesoParams
 from softwet.meso.solver import SolverOptions
@@ -35,7 +38,7 @@ class NoConvergence(click.ClickException):
     exit_code = 3
 
 
-_P, _M, _S = MesoParams(), MeshOptions(), SolverOptions()
+_P, _M, _S, _ST = MesoParams(), MeshOptions(), SolverOptions(), StepOptions()
 # option -> (keyword of equilibrium(), default, help)
 PHYSICAL: dict[str, tuple[str, Any, str]] = {
     "theta_y0": ("theta_Y0", _P.surface.theta_Y0, "Young's angle theta_Y^0 at lam = 1 [deg]"),
@@ -82,20 +85,33 @@ def _load_config(ctx: click.Context, param: click.Parameter, value: Path | None)
     return value
 
 
-def model_options(f: Callable) -> Callable:
-    """CONFIG argument plus the physical, mesh and solver options."""
+def _apply(f: Callable, opts: list[Callable]) -> Callable:
+    for o in reversed(opts):
+        f = o(f)
+    return f
+
+
+def _physical(full_domain: bool) -> list[Callable]:
     opts = [click.argument("config", required=False, is_eager=True, callback=_load_config,
                            expose_value=False,
                            type=click.Path(exists=True, dir_okay=False, path_type=Path))]
     opts += [_option(k, d, h) for k, (_, d, h) in PHYSICAL.items()]
     opts += [click.option("--long-wave/--full-curvature", default=_P.long_wave, show_default=True,
-                          help="long-wave (small-slope) energy or full curvature"),
-             click.option("--full-domain", is_flag=True,
-                          help="solve on the whole domain (default: half domain, mirror symmetry)")]
-    opts += [_option(k, d, h) for k, (_, d, h) in (MESH | SOLVER).items()]
-    for o in reversed(opts):
-        f = o(f)
-    return f
+                          help="long-wave (small-slope) energy or full curvature")]
+    if full_domain:
+        opts += [click.option("--full-domain", is_flag=True, help="solve on the whole domain "
+                              "(default: half domain, mirror symmetry)")]
+    return opts + [_option(k, d, h) for k, (_, d, h) in MESH.items()]
+
+
+def model_options(f: Callable) -> Callable:
+    """CONFIG argument plus the physical, mesh and solver options."""
+    return _apply(f, _physical(True) + [_option(k, d, h) for k, (_, d, h) in SOLVER.items()])
+
+
+def physical_options(f: Callable) -> Callable:
+    """CONFIG argument plus the physical and mesh options (no equilibrium solver options)."""
+    return _apply(f, _physical(False))
 
 
 def output_options(f: Callable) -> Callable:
@@ -104,12 +120,17 @@ def output_options(f: Callable) -> Callable:
     return click.option("--out", type=path, help="write the result as NetCDF")(f)
 
 
-def setup(kw: dict[str, Any]) -> dict[str, Any]:
-    """Pop the model options from ``kw``: keywords for equilibrium() and branch()."""
+def physical_setup(kw: dict[str, Any]) -> dict[str, Any]:
+    """Pop the physical and mesh options from ``kw``: the params and mesh keywords."""
     params = MesoParams().with_(**{lib: kw.pop(k) for k, (lib, _, _) in PHYSICAL.items()},
                                 long_wave=kw.pop("long_wave"))
-    return {"params": params, "symmetric": not kw.pop("full_domain"),
-            "mesh": MeshOptions(**{lib: kw.pop(k) for k, (lib, _, _) in MESH.items()}),
+    return {"params": params,
+            "mesh": MeshOptions(**{lib: kw.pop(k) for k, (lib, _, _) in MESH.items()})}
+
+
+def setup(kw: dict[str, Any]) -> dict[str, Any]:
+    """Pop the model options from ``kw``: keywords for equilibrium() and branch()."""
+    return {**physical_setup(kw), "symmetric": not kw.pop("full_domain"),
             "solver": SolverOptions(**{lib: kw.pop(k) for k, (lib, _, _) in SOLVER.items()})}
 
 
@@ -275,3 +296,169 @@ def run(out_dir: Path) -> None:
         write_outputs(res.to_xarray(), out_dir / "softwet-result.nc",
                       out_dir / "softwet-result.png", plot_equilibrium)
     print_summary(res.summary())
+
+
+class _FloatList(click.ParamType):
+    """Comma-separated floats (or a list, from a config file)."""
+
+    name = "t1,t2,..."
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        if isinstance(value, list | tuple):
+            items = list(value)
+        else:
+            items = [v for v in str(value).replace(" ", "").split(",") if v]
+        try:
+            return [float(v) for v in items]
+        except (TypeError, ValueError):
+            self.fail(f"{value!r} is not a comma-separated list of numbers", param, ctx)
+
+
+_POSITIVE = click.FloatRange(min=0, min_open=True)
+
+
+@meso.command("evolve")
+@physical_options
+@click.option("--eta", type=_POSITIVE, default=1.0, show_default=True,
+              help="liquid viscosity eta: mobility h^3 / (3 eta) (eq:graddyn1)")
+@click.option("--zeta", type=_POSITIVE, default=1.0, show_default=True,
+              help="substrate friction zeta (eq:graddyn2, eq:graddyn3)")
+@click.option("--initial", type=click.Choice(["cap", "film", "substrate"]), default="cap",
+              show_default=True, help="initial condition: circular cap, perturbed flat film, "
+              "or no drop and a bump in xi")
+@click.option("--initial-angle", type=float, default=None,
+              help="angle of the initial cap [deg; default 1.5 theta_Y(lam_inf); below "
+              "theta_Y(lam_inf) the drop recedes]")
+@click.option("--film-height", type=float, default=None,
+              help="mean height of the film [h_a; default 3]")
+@click.option("--amplitude", type=float, default=1e-3, show_default=True,
+              help="relative RMS amplitude of the film's random perturbation")
+@click.option("--seed", type=int, default=0, show_default=True, help="seed of the perturbation")
+@click.option("--periodic/--no-periodic", default=None,
+              help="periodic domain [default: only for films]")
+@click.option("--length", type=_POSITIVE, default=None,
+              help="length of the film's domain [default: 100 spinodal wavelengths]")
+@click.option("--film-dx", type=_POSITIVE, default=0.5, show_default=True,
+              help="mesh spacing of the film [h_a]")
+@click.option("--t-end", type=_POSITIVE, default=None,
+              help="end time (required unless --times is given)")
+@click.option("--out", type=click.Path(dir_okay=False, path_type=Path), required=True,
+              help="NetCDF file, written while the run goes on")
+@click.option("--snapshots", type=click.IntRange(min=1), default=50, show_default=True,
+              help="number of log-spaced output times (besides t = 0)")
+@click.option("--times", type=_FloatList(), default=None,
+              help="output times instead of --snapshots, e.g. 0.1,1,10")
+@click.option("--checkpoint", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="checkpoint file [default: OUT.ckpt.npz]")
+@click.option("--checkpoint-every", type=_POSITIVE, default=60.0, show_default=True,
+              help="wall-clock seconds between checkpoints")
+@click.option("--resume", is_flag=True, help="continue from the checkpoint")
+@click.option("--until-steady", type=_POSITIVE, default=None,
+              help="stop when |dF/dt| / max(|F|, gamma_LV h_a) < TOL [1/time]")
+@click.option("--integrator", type=click.Choice(["bdf2", "ida"]), default="bdf2",
+              show_default=True, help="our BDF2 or SUNDIALS IDA (no checkpoints)")
+@click.option("--rtol", type=float, default=_ST.rtol, show_default=True,
+              help="relative tolerance of the time stepper")
+@click.option("--atol", type=float, default=_ST.atol, show_default=True,
+              help="absolute tolerance of the time stepper")
+def evolve_cmd(out: Path, t_end: float | None, snapshots: int, times: list[float] | None,
+               rtol: float, atol: float, **kw: Any) -> None:
+    """Time evolution of the gradient dynamics (eq:graddyn1 .. eq:graddyn3).
+
+    CONFIG is an optional TOML file of option defaults, as for `softwet meso equilibrium`.
+    Snapshots go to OUT as they are computed; a checkpoint is written every
+    --checkpoint-every seconds, and --resume continues from it after a kill. The progress bar
+    (simulated time on a log scale) is drawn on stderr.
+    """
+    from tqdm import tqdm
+
+    from softwet.meso.dynamics import Kinetics
+    from softwet.meso.evolve import evolve, output_times
+
+    ctx = click.get_current_context()
+    if times is not None and ctx.get_parameter_source("snapshots") is ParameterSource.COMMANDLINE:
+        raise UserError("give either --snapshots or --times, not both")
+    fmt = "{desc}: {percentage:3.0f}%|{bar}| {elapsed}{postfix}"
+    with user_errors():
+        model = physical_setup(kw)
+        kinetics = Kinetics(kw.pop("eta"), kw.pop("zeta"))
+        step = StepOptions(rtol=rtol, atol=atol)
+        ts = output_times(t_end, snapshots, times)
+    t_lo, t_hi = float(ts[0]), float(ts[-1])
+    span = math.log(t_hi / t_lo) if t_hi > t_lo else 1.0
+    with user_errors(), tqdm(total=1000, desc="evolve", bar_format=fmt, file=sys.stderr,
+                             leave=False) as bar:
+
+        def progress(t: float, dt: float, energy: float) -> None:
+            frac = min(max(math.log(max(t, t_lo) / t_lo) / span, 0.0), 1.0) if t > 0 else 0.0
+            bar.update(max(round(1000 * frac) - bar.n, 0))
+            bar.set_postfix_str(f"t={t:.3g} dt={dt:.2g} F={energy:.6g}", refresh=False)
+
+        ds = evolve(kinetics=kinetics, t_end=t_end, snapshots=snapshots, times=times, out=out,
+                    step=step, progress=progress, **model, **kw)
+    click.echo(f"wrote {out}", err=True)
+    last = ds.isel(time=-1)
+    a = ds.attrs
+    rows = [("final time", float(last["time"])), ("steps / rejected",
+             f"{a.get('stats_steps', '?')} / {a.get('stats_rejected', '?')}"),
+            ("energy (excess over flat)", float(last["energy"])),
+            ("liquid angle theta_L [deg]", float(last["theta_L_deg"])),
+            ("drops", int(last["n_drops"])), ("volume", float(last["volume"])),
+            ("time [s]", float(a.get("stats_seconds", math.nan)))]
+    for label, v in rows:
+        click.echo(f"  {label:<32} {v if isinstance(v, str | int) else format(v, '.6g')}")
+    if a.get("stopped"):
+        click.echo(f"  {'stopped':<32} {a['stopped']}")
+
+
+@main.group()
+def plot() -> None:
+    """Figures of runs written by `softwet meso evolve`."""
+
+
+def _figure_path(run: Path, out: Path | None, what: str) -> Path:
+    return out if out is not None else run.with_name(f"{run.stem}-{what}.png")
+
+
+_RUN = click.Path(exists=True, dir_okay=False, path_type=Path)
+_FIG = click.Path(dir_okay=False, path_type=Path)
+
+
+@plot.command("kymograph")
+@click.argument("run", type=_RUN)
+@click.option("--out", type=_FIG, help="figure file [default: RUN-kymograph.png]")
+def kymograph_cmd(run: Path, out: Path | None) -> None:
+    """Space-time plots of h, xi and u - (lam_inf - 1) X, X = x - u (fig:dynamics (a)-(c))."""
+    from softwet.io.netcdf import read_netcdf
+    from softwet.plots.dynamics import plot_kymograph
+
+    path = _figure_path(run, out, "kymograph")
+    with user_errors():
+        plot_kymograph(read_netcdf(run), path)
+    click.echo(f"wrote {path}", err=True)
+
+
+@plot.command("dissipation")
+@click.argument("runs", type=_RUN, nargs=-1, required=True)
+@click.option("--out", type=_FIG, help="figure file [default: RUN-dissipation.png]")
+@click.option("--labels", type=str, default=None, help="comma-separated legend labels")
+@click.option("--which", type=str, default="D_u", show_default=True,
+              help="comma-separated dissipations among D_u, D_h, D_xi")
+def dissipation_cmd(runs: tuple[Path, ...], out: Path | None, labels: str | None,
+                    which: str) -> None:
+    """Dissipation against time, several runs on one plot (fig:dynamics (d))."""
+    from softwet.io.netcdf import read_netcdf
+    from softwet.plots.dynamics import plot_dissipation
+
+    names = labels.split(",") if labels is not None else None
+    if names is not None and len(names) != len(runs):
+        raise UserError(f"--labels: {len(names)} labels for {len(runs)} runs")
+    path = _figure_path(runs[0], out, "dissipation")
+    with user_errors():
+        plot_dissipation([read_netcdf(r) for r in runs], names, path,
+                         tuple(w.strip() for w in which.split(",")))
+    click.echo(f"wrote {path}", err=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,220 @@
+"""Time evolution runs (softwet.meso.evolve): files, conservation, energy decay, stopping,
+initial conditions and drop statistics."""
+
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from softwet.errors import ParameterError
+from softwet.meso.dynamics import Kinetics
+from softwet.meso.evolve import (
+    FIELDS,
+    SCALARS,
+    STEPS,
+    EvolveError,
+    _single_drop_angle,
+    cap,
+    drops,
+    evolve,
+    film,
+    output_times,
+    spinodal_wavelength,
+)
+from softwet.meso.integrate import IntegrationError, StepOptions
+from softwet.meso.mesh import MeshOptions
+from softwet.meso.params import MesoParams
+
+COARSE = MeshOptions(dx_cl=1.0, growth=0.2)
+SMALL = {"h_a": 5e-3, "mesh": COARSE}
+
+
+@pytest.fixture(scope="module")
+def spreading(tmp_path_factory):
+    out = tmp_path_factory.mktemp("evolve") / "run.nc"
+    calls = {"snap": 0, "step": 0}
+
+    def callback(t, fields, scalars):
+        calls["snap"] += 1
+        assert set(FIELDS) <= set(fields) and "energy" in scalars
+
+    def progress(t, dt, energy):
+        calls["step"] += 1
+
+    ds = evolve(**SMALL, t_end=10.0, snapshots=10, out=out, callback=callback, progress=progress)
+    return ds, out, calls
+
+
+def test_file_has_documented_variables_and_attrs(spreading):
+    ds, out, calls = spreading
+    with xr.open_dataset(out) as f:
+        assert set(FIELDS) | set(SCALARS) | set(STEPS) <= set(f.data_vars)
+        assert f["h"].dims == ("time", "x") and f["step_time"].dims == ("step",)
+        assert f.sizes["time"] == 11 and f["time"].values[0] == 0.0
+        assert f["time"].values[-1] == pytest.approx(10.0, rel=1e-14)
+        a = f.attrs
+        assert a["kind"] == "meso_evolve" and a["status"] == "finished" and a["stopped"] == ""
+        assert a["integrator"] == "bdf2" and a["initial"] == "cap" and a["h_a"] == 5e-3
+        assert a["eta"] == 1.0 and a["step_rtol"] == StepOptions().rtol
+        for k in ("steps", "rejected", "rejected_energy", "newton_iterations", "linear_solves",
+                  "seconds"):
+            assert f"stats_{k}" in a
+        assert a["stats_steps"] == f.sizes["step"] - 1  # step 0 is the initial state
+        assert a["initial_angle"] == pytest.approx(1.5 * a["theta_Y_inf_deg"])
+        xr.testing.assert_identical(f.load(), ds)
+    assert calls["snap"] == 11 and calls["step"] == ds.attrs["stats_steps"]
+    assert out.with_name("run.nc.ckpt.npz").exists()
+
+
+def test_volume_conserved_and_energy_decays(spreading):
+    ds, _, _ = spreading
+    v = ds["volume"].values
+    assert v[0] == pytest.approx(MesoParams().volume_value, rel=1e-12)  # the cap's volume
+    assert np.abs(v / v[0] - 1).max() < 1e-12
+    e, t, D = (ds[k].values for k in ("step_energy", "step_time", "step_dissipation"))
+    assert np.all(np.diff(e) <= 1e-12 * ds.attrs["energy_flat"])
+    # dF/dt = -(D_h + D_xi + D_u): F(t) - F(0) = -int D dt
+    assert e[-1] - e[0] == pytest.approx(-np.trapezoid(D, t), rel=1e-3)
+    Ds = ds["D_h"] + ds["D_xi"] + ds["D_u"]
+    assert np.allclose(np.interp(ds["time"], t, D), Ds, rtol=1e-10)
+
+
+def test_spreading_drop_widens(spreading):
+    ds, _, _ = spreading
+    theta, r = ds["theta_L_deg"].values, ds["r"].values
+    assert theta[0] == pytest.approx(1.5 * ds.attrs["theta_Y_inf_deg"], abs=0.1)
+    assert theta[-1] < theta[0] - 3 and r[-1] > r[0]
+    assert np.all(ds["n_drops"].values == 1)
+    assert np.all(np.diff(ds["steps"].values) >= 0)
+
+
+def test_receding_drop_narrows():
+    ds = evolve(**SMALL, initial_angle=12.0, t_end=300.0, snapshots=3, step=StepOptions(rtol=1e-3))
+    theta, r = ds["theta_L_deg"].values, ds["r"].values
+    assert theta[0] == pytest.approx(12.0, abs=0.1)
+    assert theta[-1] > theta[0] + 3 and r[-1] < r[0] - 0.2
+
+
+def test_until_steady_stops_early(tmp_path):
+    kw = dict(SMALL, t_end=1e4, snapshots=10, until_steady=1e-3, out=tmp_path / "s.nc")
+    ds = evolve(**kw)
+    t_last = float(ds["time"][-1])
+    assert t_last < 1e4
+    assert ds.attrs["status"] == "steady" and "steady state" in ds.attrs["stopped"]
+    e, t = ds["step_energy"].values, ds["step_time"].values
+    rate = abs(e[-1] - e[-2]) / (t[-1] - t[-2]) / max(abs(e[-1]), 5e-3)
+    assert rate < 1e-3 and t[-1] == t_last
+    again = evolve(**kw, resume=True)  # a finished run: nothing left to do
+    xr.testing.assert_identical(again.drop_attrs(), ds.drop_attrs())
+    assert again.attrs["stopped"] == ds.attrs["stopped"]
+
+
+def test_film_dewets_into_drops():
+    p = MesoParams(h_a=5e-3)
+    ds = evolve(p, initial="film", length=1.5, film_dx=1.0, amplitude=1e-2, t_end=200.0,
+                snapshots=4, step=StepOptions(rtol=1e-3))
+    assert ds.attrs["periodic"] == 1 and ds.attrs["period"] == pytest.approx(1.5)
+    n = ds["n_drops"].values
+    assert n[0] == 0 and n[-1] >= 2  # a film at first, drops at the end
+    assert np.isnan(ds["theta_L_deg"].values[-1])
+    v = ds["volume"].values
+    assert np.abs(v / v[0] - 1).max() < 1e-12
+    assert ds["mean_drop_volume"].values[-1] * n[-1] <= v[-1]
+    assert ds["h"].values[0].mean() == pytest.approx(3 * p.h_a, rel=1e-12)
+    assert 1.5 / spinodal_wavelength(p, 3 * p.h_a) == pytest.approx(2.95, rel=0.01)
+
+
+def test_substrate_bump_relaxes_exponentially():
+    kin = Kinetics(1.0, 2.0)
+    p = MesoParams(h_a=5e-3)
+    ds = evolve(p, kinetics=kin, initial="substrate", t_end=0.05, snapshots=5,
+                step=StepOptions(rtol=1e-6, atol=1e-10))
+    X, t = ds["xi_integral"].values, ds["time"].values
+    # sec:mesomodel-summ: d Xi / dt = -(kappa / zeta) Xi
+    assert X[0] == pytest.approx(0.01 * 0.3 * math.sqrt(2 * math.pi), rel=1e-6)
+    assert np.allclose(X, X[0] * np.exp(-p.kappa / kin.zeta * t), rtol=2e-3)
+    assert np.all(ds["n_drops"].values == 0) and np.all(np.isnan(ds["r"].values))
+
+
+def test_in_memory_run_matches_file(tmp_path):
+    kw = dict(SMALL, t_end=0.1, snapshots=3)
+    a = evolve(**kw)
+    b = evolve(**kw, out=tmp_path / "b.nc")
+    for k in (*FIELDS, "energy", "step_energy"):
+        np.testing.assert_array_equal(a[k].values, b[k].values)
+
+
+def test_failure_writes_data_and_checkpoint_then_resumes(tmp_path):
+    out = tmp_path / "f.nc"
+    bad = StepOptions(rtol=1e-9, atol=1e-12, dt0=1e-4, dt_min=1e-5)
+    with pytest.raises(IntegrationError, match="time integration failed.*checkpoint") as err:
+        evolve(**SMALL, t_end=0.01, snapshots=3, out=out, step=bad)
+    assert isinstance(err.value, EvolveError)
+    with xr.open_dataset(out) as f:
+        assert f.attrs["status"] == "failed" and "dt_min" in f.attrs["stopped"]
+        assert f.sizes["time"] >= 1
+    ds = evolve(**SMALL, t_end=0.01, snapshots=3, out=out, resume=True)
+    assert ds.attrs["status"] == "finished" and ds.sizes["time"] == 4
+
+
+def test_periodic_drop_statistics_and_angle():
+    p = MesoParams(h_a=5e-3)
+    xg, hg, _, _, _ = cap(p, mesh=COARSE)
+    x = np.linspace(-3.0, 3.0, 2401)[:-1]  # uniform, so that rolling translates the drop
+    period = 6.0
+    h, xi, w = np.interp(x, xg, hg), np.zeros_like(x), np.full_like(x, period / x.size)
+    shift = x.size // 2  # the drop now straddles the end of the period
+    n, size, vol = drops(np.roll(h, shift), w, p.h_a, True)
+    assert (n, size, vol) == pytest.approx(drops(h, w, p.h_a, True), rel=1e-12)
+    assert n == 1 and vol == pytest.approx(p.volume_value, rel=1e-3)
+    assert size == pytest.approx(2 * 0.807, rel=0.02)
+    assert drops(np.roll(h, shift), w, p.h_a, False)[0] == 2  # cut in two without periodicity
+    assert drops(np.full_like(x, 3 * p.h_a), w, p.h_a, True)[0] == 0  # a film is no drop
+    th0 = _single_drop_angle(x, h, xi, p, period)
+    th1 = _single_drop_angle(x, np.roll(h, shift), xi, p, period)
+    assert th1 == pytest.approx(th0, rel=1e-9)
+    assert th0[0] == pytest.approx(1.5 * p.theta_Y_inf, abs=0.2)
+
+
+def test_ida_agrees_with_bdf2():
+    pytest.importorskip("sksundae")
+    kw = dict(SMALL, t_end=0.01, snapshots=2, step=StepOptions(rtol=1e-6, atol=1e-9))
+    a = evolve(**kw)
+    b = evolve(**kw, integrator="ida")
+    assert b.attrs["integrator"] == "ida" and b.attrs["status"] == "finished"
+    assert float(abs(a["h"] - b["h"]).max()) < 1e-5
+
+
+@pytest.mark.parametrize("kw, name", [
+    ({"initial": "puddle"}, "initial"),
+    ({"initial": "film", "film_height": 1.1}, "film_height"),
+    ({"initial_angle": 95.0}, "initial_angle"),
+    ({"integrator": "rk4"}, "integrator"),
+    ({"until_steady": -1.0}, "until_steady"),
+    ({"times": [-1.0, 2.0]}, "times"),
+])
+def test_bad_input(kw, name):
+    kw = {"t_end": 1.0, **kw}
+    with pytest.raises(ParameterError, match=name):
+        evolve(**SMALL, **kw)
+
+
+def test_output_times():
+    t = output_times(10.0, 5)
+    assert t.size == 5 and t[0] == pytest.approx(1e-5) and t[-1] == 10.0
+    assert list(output_times(None, times=[2.0, 1.0])) == [1.0, 2.0]
+    assert list(output_times(3.0, times=[1.0])) == [1.0, 3.0]
+    with pytest.raises(ParameterError, match="t_end"):
+        output_times(None)
+    with pytest.raises(ParameterError, match="t_end"):
+        output_times(1.0, times=[2.0])
+
+
+def test_film_initial_condition_is_reproducible():
+    p = MesoParams(h_a=5e-3)
+    a, b = film(p, length=1.0, seed=3), film(p, length=1.0, seed=3)
+    np.testing.assert_array_equal(a[1], b[1])
+    assert not np.array_equal(a[1], film(p, length=1.0, seed=4)[1])
+    rel = a[1] / (3 * p.h_a) - 1
+    assert np.sqrt(np.mean(rel**2)) == pytest.approx(1e-3, rel=1e-9) and a[4] == 1.0
