@@ -61,7 +61,9 @@ def _densities(long_wave: bool) -> tuple[dict, sp.Expr]:
 def _vectorise(fun):
     def call(*args):
         shape = np.broadcast(*args[:5]).shape
-        return [np.broadcast_to(np.asarray(r, dtype=float), shape) for r in fun(*args)]
+        # trial states of a line search may leave the domain (lam <= 0): NaNs are caught upstream
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return [np.broadcast_to(np.asarray(r, dtype=float), shape) for r in fun(*args)]
     return call
 
 
