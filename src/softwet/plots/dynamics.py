@@ -120,3 +120,18 @@ def plot_dissipation(datasets: Sequence[xr.Dataset], labels: Sequence[str] | Non
     if path is not None:
         save_figure(fig, path)
     return fig
+
+
+def plot_coarsening(ds: xr.Dataset, path: str | os.PathLike[str] | None = None) -> Figure:
+    """Number of drops and mean drop size against time (dewetting and coarsening of a film)."""
+    t, n, size = ds["time"].values, ds["n_drops"].values, ds["mean_drop_size"].values
+    ok = (t > 0) & (n > 0)
+    fig = Figure(figsize=(8.0, 3.2), layout="constrained")
+    a, b = fig.subplots(1, 2)
+    a.plot(t[ok], n[ok], "o-", ms=3)
+    a.set(xscale="log", yscale="log", xlabel=r"$t$", ylabel="number of drops")
+    b.plot(t[ok], size[ok], "o-", ms=3, color="C1")
+    b.set(xscale="log", yscale="log", xlabel=r"$t$", ylabel="mean drop size")
+    if path is not None:
+        save_figure(fig, path)
+    return fig
