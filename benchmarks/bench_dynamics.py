@@ -1,27 +1,36 @@
-"""Our BDF2 against SUNDIALS IDA on a spreading drop, to t = 100; prints a markdown table.
+"""Our BDF2 against SUNDIALS IDA on a spreading drop, to t = 100; prints two markdown tables.
 
-Errors are max |h, xi, u - reference| / max h(0) at t = 10 (drop still spreading) and t = 100,
-the reference being IDA at rtol = 1e-10, atol = 1e-13; "diff" is the same measure between bdf2
-and IDA (sparse) at the same rtol. "bdf2 (+p)" puts the pressures into bdf2's error test, as
-IDA does. Single-threaded (OMP_NUM_THREADS=1); wall times vary by ~20% between runs.
+1. The integrators alone (one call each, outputs at t = 10 and 100) on a 30 deg cap on a uniform
+   mesh of 201 or 801 nodes. Errors are max |h, xi, u - reference| / max h(0) at t = 10 (drop
+   still spreading) and t = 100, the reference being IDA at rtol = 1e-10, atol = 1e-13; "diff"
+   is the same measure between bdf2 and IDA (sparse) at the same rtol. "(+p)" puts the
+   pressures into the error test (bdf2's is without them, and so is IDA's by default,
+   softwet.meso.ida: with them IDA over-resolves p and is held back at low order after a
+   restart).
+2. ``evolve()`` as run by ``softwet meso evolve``: the spreading cap of the default parameters
+   at h_a = 5e-3 on the default graded mesh (1257 nodes), to t_end = 100 with 1, 10 or 50
+   log-spaced output times. IDA is restarted at each output time (for checkpoints and
+   bitwise resumes), bdf2 goes on; the error is that of the final state against IDA at
+   rtol = 1e-10 (and, for "max error", of all snapshots against IDA at rtol = 1e-9 with the same
+   output times).
+
+softwet.meso.ida limits the OpenMP team of scikit-sundae's SuperLU_MT to one thread (no
+OMP_NUM_THREADS needed). Wall times vary by ~20% between runs.
 Run: python benchmarks/bench_dynamics.py
 """
 
 from __future__ import annotations
 
 import math
-import os
+import time
 
-os.environ.setdefault("OMP_NUM_THREADS", "1")  # see softwet.meso.ida: OpenMP busy-waiting
+import numpy as np
 
-import time  # noqa: E402
-
-import numpy as np  # noqa: E402
-
-from softwet.meso.dynamics import Kinetics, MesoDynamics  # noqa: E402
-from softwet.meso.ida import ida_integrate  # noqa: E402
-from softwet.meso.integrate import BDF2State, StepOptions, bdf2  # noqa: E402
-from softwet.meso.params import MesoParams  # noqa: E402
+from softwet.meso.dynamics import Kinetics, MesoDynamics
+from softwet.meso.evolve import evolve
+from softwet.meso.ida import ida_integrate
+from softwet.meso.integrate import BDF2State, StepOptions, bdf2
+from softwet.meso.params import MesoParams
 
 T_OUT = (10.0, 100.0)
 P = MesoParams(ell_ec=0.05, h_a=5e-3).with_(lam_inf=1.2, gamma_SV1=1.0)
@@ -48,14 +57,17 @@ def run_bdf2(d: MesoDynamics, y0: np.ndarray, rtol: float, with_p: bool) -> tupl
                 "jac": st.linear_solves}
 
 
-def run_ida(d: MesoDynamics, y0: np.ndarray, rtol: float, linsolver: str) -> tuple[list, dict]:
-    r = ida_integrate(d, y0, [0.0, *T_OUT], rtol=rtol, linsolver=linsolver)
+def run_ida(d: MesoDynamics, y0: np.ndarray, rtol: float, how: tuple[str, bool]
+            ) -> tuple[list, dict]:
+    linsolver, with_p = how
+    r = ida_integrate(d, y0, [0.0, *T_OUT], rtol=rtol, linsolver=linsolver,
+                      suppress_alg=not with_p)
     s = r.stats
     return list(r.y[1:]), {"steps": s["steps"], "rejected": "-",
                            "newton": s["residual_evaluations"], "jac": s["jacobian_evaluations"]}
 
 
-def main() -> None:
+def integrators() -> list[str]:
     rows = []
     for n in (201, 801):
         d, y0 = spreading(n)
@@ -69,7 +81,9 @@ def main() -> None:
         ref = ida_integrate(d, y0, [0.0, *T_OUT], rtol=1e-10, atol=1e-13).y[1:]
         for rtol in (1e-4, 1e-6):
             runs = (("bdf2", run_bdf2, False), ("bdf2 (+p)", run_bdf2, True),
-                    ("IDA sparse", run_ida, "sparse"), ("IDA band", run_ida, "band"))
+                    ("IDA sparse", run_ida, ("sparse", False)),
+                    ("IDA sparse (+p)", run_ida, ("sparse", True)),
+                    ("IDA band", run_ida, ("band", False)))
             out = {}
             for name, fun, arg in runs:
                 t = time.perf_counter()
@@ -77,13 +91,46 @@ def main() -> None:
                 out[name] = (time.perf_counter() - t, ys, s)
             for name, (sec, ys, s) in out.items():
                 other = out["IDA sparse" if name.startswith("bdf2") else "bdf2"][1][-1]
-                rows.append(f"| {n} | {rtol:g} | {name} | {sec:.2f} | {s['steps']} | {s['rejected']} | "
-                            f"{s['newton']} | {s['jac']} | {diff(ys[-1], other)} | "
-                            f"{diff(ys[0], ref[0])} | {diff(ys[1], ref[1])} |")
-    print("| nodes | rtol | integrator | wall (s) | steps | rejected | Newton its (IDA: res. evals) "
-          "| Jacobians | diff bdf2-IDA, t=100 | error t=10 | error t=100 |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
-    print("\n".join(rows))
+                rows.append(f"| {n} | {rtol:g} | {name} | {sec:.2f} | {s['steps']} | "
+                            f"{s['rejected']} | {s['newton']} | {s['jac']} | "
+                            f"{diff(ys[-1], other)} | {diff(ys[0], ref[0])} | "
+                            f"{diff(ys[1], ref[1])} |")
+    head = ("| nodes | rtol | integrator | wall (s) | steps | rejected | Newton its (IDA: res. "
+            "evals) | Jacobians | diff bdf2-IDA, t=100 | error t=10 | error t=100 |\n"
+            "|---|---|---|---|---|---|---|---|---|---|---|")
+    return [head, *rows]
+
+
+def evolve_runs() -> list[str]:
+    kw = {"h_a": 5e-3, "t_end": 100.0}
+    final = evolve(**kw, snapshots=1, step=StepOptions(rtol=1e-10, atol=1e-13))
+    scale = float(final["h"].max())
+    rows = []
+    for snaps in (1, 10, 50):
+        every = evolve(**kw, snapshots=snaps, step=StepOptions(rtol=1e-9, atol=1e-12))
+        for rtol in (1e-4, 1e-6):
+            for integrator in ("bdf2", "ida"):
+                t = time.perf_counter()
+                ds = evolve(**kw, snapshots=snaps, integrator=integrator,
+                            step=StepOptions(rtol=rtol))
+                sec = time.perf_counter() - t
+                err = max(float(abs(ds[k][-1] - final[k][-1]).max()) for k in ("h", "xi", "u"))
+                errs = max(float(abs(ds[k] - every[k]).max()) for k in ("h", "xi", "u"))
+                a = ds.attrs
+                jac = a.get("stats_jacobian_evaluations", a.get("stats_jacobians"))
+                rows.append(f"| {snaps} | {rtol:g} | {integrator} | {sec:.2f} | "
+                            f"{a['stats_steps']} | {jac} | {err / scale:.1e} | "
+                            f"{errs / scale:.1e} |")
+    head = (f"| output times | rtol | integrator | wall (s) | steps | Jacobians | "
+            f"error t_end | max error |  ({final.sizes['x']} nodes)\n"
+            "|---|---|---|---|---|---|---|---|")
+    return [head, *rows]
+
+
+def main() -> None:
+    print("\n".join(integrators()))
+    print()
+    print("\n".join(evolve_runs()))
 
 
 if __name__ == "__main__":

@@ -356,7 +356,9 @@ _POSITIVE = click.FloatRange(min=0, min_open=True)
 @click.option("--until-steady", type=_POSITIVE, default=None,
               help="stop when |dF/dt| / max(|F|, gamma_LV h_a) < TOL [1/time]")
 @click.option("--integrator", type=click.Choice(["bdf2", "ida"]), default="bdf2",
-              show_default=True, help="our BDF2 or SUNDIALS IDA (no checkpoints)")
+              show_default=True, help="time stepper: our adaptive BDF2 (rejects steps that "
+              "would raise the energy; faster with many output times) or SUNDIALS IDA "
+              "(variable order, restarted at each output time; faster with few)")
 @click.option("--rtol", type=float, default=_ST.rtol, show_default=True,
               help="relative tolerance of the time stepper")
 @click.option("--atol", type=float, default=_ST.atol, show_default=True,

@@ -1,5 +1,6 @@
-"""Time evolution runs (softwet.meso.evolve): files, conservation, energy decay, stopping,
-initial conditions and drop statistics."""
+"""Time evolution runs (softwet.meso.evolve) with IDA (the default) and BDF2: files,
+conservation, energy decay, stopping, failures and resuming, initial conditions and drop
+statistics."""
 
 import math
 
@@ -7,7 +8,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from softwet.errors import ParameterError
+from softwet.errors import ConvergenceError, ParameterError
 from softwet.meso.dynamics import Kinetics
 from softwet.meso.evolve import (
     FIELDS,
@@ -30,8 +31,8 @@ COARSE = MeshOptions(dx_cl=1.0, growth=0.2)
 SMALL = {"h_a": 5e-3, "mesh": COARSE}
 
 
-@pytest.fixture(scope="module")
-def spreading(tmp_path_factory):
+@pytest.fixture(scope="module", params=["ida", "bdf2"])
+def spreading(request, tmp_path_factory):
     out = tmp_path_factory.mktemp("evolve") / "run.nc"
     calls = {"snap": 0, "step": 0}
 
@@ -42,8 +43,15 @@ def spreading(tmp_path_factory):
     def progress(t, dt, energy):
         calls["step"] += 1
 
-    ds = evolve(**SMALL, t_end=10.0, snapshots=10, out=out, callback=callback, progress=progress)
+    kw = {"integrator": "ida"} if request.param == "ida" else {}  # BDF2 is the default
+    ds = evolve(**SMALL, t_end=10.0, snapshots=10, out=out, callback=callback, progress=progress,
+                **kw)
     return ds, out, calls
+
+
+STATS = {"ida": ("steps", "residual_evaluations", "jacobian_evaluations", "restarts", "seconds"),
+         "bdf2": ("steps", "rejected", "rejected_energy", "newton_iterations", "linear_solves",
+                  "seconds")}
 
 
 def test_file_has_documented_variables_and_attrs(spreading):
@@ -55,12 +63,14 @@ def test_file_has_documented_variables_and_attrs(spreading):
         assert f["time"].values[-1] == pytest.approx(10.0, rel=1e-14)
         a = f.attrs
         assert a["kind"] == "meso_evolve" and a["status"] == "finished" and a["stopped"] == ""
-        assert a["integrator"] == "bdf2" and a["initial"] == "cap" and a["h_a"] == 5e-3
+        assert a["integrator"] in STATS and a["initial"] == "cap" and a["h_a"] == 5e-3
         assert a["eta"] == 1.0 and a["step_rtol"] == StepOptions().rtol
-        for k in ("steps", "rejected", "rejected_energy", "newton_iterations", "linear_solves",
-                  "seconds"):
+        for k in STATS[a["integrator"]]:
             assert f"stats_{k}" in a
         assert a["stats_steps"] == f.sizes["step"] - 1  # step 0 is the initial state
+        if a["integrator"] == "ida":  # restarted at each output time, which are steps
+            assert a["stats_restarts"] == 10
+            np.testing.assert_array_equal(np.intersect1d(f["step_time"], f["time"]), f["time"])
         assert a["initial_angle"] == pytest.approx(1.5 * a["theta_Y_inf_deg"])
         xr.testing.assert_identical(f.load(), ds)
     assert calls["snap"] == 11 and calls["step"] == ds.attrs["stats_steps"]
@@ -73,9 +83,16 @@ def test_volume_conserved_and_energy_decays(spreading):
     assert v[0] == pytest.approx(MesoParams().volume_value, rel=1e-12)  # the cap's volume
     assert np.abs(v / v[0] - 1).max() < 1e-12
     e, t, D = (ds[k].values for k in ("step_energy", "step_time", "step_dissipation"))
+    # no step raised F (bdf2 rejects such steps; IDA cannot, and counts them)
+    assert ds.attrs["energy_increases"] == 0
     assert np.all(np.diff(e) <= 1e-12 * ds.attrs["energy_flat"])
-    # dF/dt = -(D_h + D_xi + D_u): F(t) - F(0) = -int D dt
-    assert e[-1] - e[0] == pytest.approx(-np.trapezoid(D, t), rel=1e-3)
+    # dF/dt = -(D_h + D_xi + D_u): F(t) - F(0) = -int D dt, to the trapezoidal rule on the
+    # steps and to the accuracy of D there. IDA's F(10) - F(0) is within 1e-5 of a tight
+    # reference, but its D (quadratic in the pressure gradients, so in third derivatives of h)
+    # scatters by up to 1% between steps, as its Newton iterates are converged to a third of
+    # the error tolerance (bdf2's to 1e-3 of it): the balance holds to 3.3e-3 (bdf2: 1.5e-4)
+    rel = 6e-3 if ds.attrs["integrator"] == "ida" else 1e-3
+    assert e[-1] - e[0] == pytest.approx(-np.trapezoid(D, t), rel=rel)
     Ds = ds["D_h"] + ds["D_xi"] + ds["D_u"]
     assert np.allclose(np.interp(ds["time"], t, D), Ds, rtol=1e-10)
 
@@ -96,8 +113,10 @@ def test_receding_drop_narrows():
     assert theta[-1] > theta[0] + 3 and r[-1] < r[0] - 0.2
 
 
-def test_until_steady_stops_early(tmp_path):
-    kw = dict(SMALL, t_end=1e4, snapshots=10, until_steady=1e-3, out=tmp_path / "s.nc")
+@pytest.mark.parametrize("integrator", ["ida", "bdf2"])
+def test_until_steady_stops_early(tmp_path, integrator):
+    kw = dict(SMALL, t_end=1e4, snapshots=10, until_steady=1e-3, out=tmp_path / "s.nc",
+              integrator=integrator)
     ds = evolve(**kw)
     t_last = float(ds["time"][-1])
     assert t_last < 1e4
@@ -146,16 +165,114 @@ def test_in_memory_run_matches_file(tmp_path):
 
 
 def test_failure_writes_data_and_checkpoint_then_resumes(tmp_path):
+    """bdf2 fails (dt_min) and is resumed with bdf2 and other tolerances; the checkpoint can
+    also be taken over by IDA."""
     out = tmp_path / "f.nc"
     bad = StepOptions(rtol=1e-9, atol=1e-12, dt0=1e-4, dt_min=1e-5)
+    kw = dict(SMALL, t_end=0.01, snapshots=3, out=out)
     with pytest.raises(IntegrationError, match="time integration failed.*checkpoint") as err:
-        evolve(**SMALL, t_end=0.01, snapshots=3, out=out, step=bad)
+        evolve(**kw, step=bad, integrator="bdf2")
     assert isinstance(err.value, EvolveError)
     with xr.open_dataset(out) as f:
         assert f.attrs["status"] == "failed" and "dt_min" in f.attrs["stopped"]
         assert f.sizes["time"] >= 1
-    ds = evolve(**SMALL, t_end=0.01, snapshots=3, out=out, resume=True)
+    ckpt = out.with_name(out.name + ".ckpt.npz")
+    saved = ckpt.read_bytes(), out.read_bytes()
+    ds = evolve(**kw, resume=True, integrator="bdf2")
     assert ds.attrs["status"] == "finished" and ds.sizes["time"] == 4
+    assert ds.attrs["integrator"] == "bdf2"
+    ckpt.write_bytes(saved[0])
+    out.write_bytes(saved[1])
+    other = evolve(**kw, resume=True, integrator="ida")  # IDA goes on from the bdf2 state
+    assert other.attrs["status"] == "finished" and other.attrs["integrator"] == "ida"
+    assert float(abs(other["h"] - ds["h"]).max()) < 1e-4 * float(ds["h"].max())
+
+
+RESUME = dict(SMALL, t_end=10.0, snapshots=6, integrator="ida")
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    return evolve(**RESUME, out=tmp_path_factory.mktemp("ref") / "ref.nc")
+
+
+def _same_run(a: xr.Dataset, b: xr.Dataset) -> None:
+    """Bitwise the same snapshots, step history and solver statistics (but the seconds)."""
+    assert a.sizes == b.sizes and b.attrs["status"] == "finished"
+    for k in (*FIELDS, *SCALARS, *STEPS, "time"):
+        np.testing.assert_array_equal(a[k].values, b[k].values, err_msg=k)
+    stats = [k for k in a.attrs if k.startswith("stats_") and k != "stats_seconds"]
+    assert len(stats) == 6 and all(a.attrs[k] == b.attrs[k] for k in stats)
+    assert a.attrs["energy_increases"] == b.attrs["energy_increases"] == 0
+
+
+def test_ida_failure_writes_data_and_checkpoint_then_resumes(tmp_path, monkeypatch,
+                                                           uninterrupted):
+    """IDA fails in the 4th output interval: the checkpoint holds the 3rd output time and the
+    steps up to it; resumed, the run is bitwise the uninterrupted one."""
+    import softwet.meso.ida as ida
+
+    out, real, calls = tmp_path / "i.nc", ida.ida_integrate, {"n": 0}
+
+    def failing(*args, on_step=None, **kw):
+        calls["n"] += 1
+        if calls["n"] < 4:
+            return real(*args, on_step=on_step, **kw)
+
+        def broken(t, y):
+            on_step(t, y)
+            raise ConvergenceError(f"IDA failed at t = {t:.6g}: a test")
+
+        return real(*args, on_step=broken, **kw)
+
+    monkeypatch.setattr(ida, "ida_integrate", failing)
+    with pytest.raises(EvolveError, match="IDA failed.*checkpoint"):
+        evolve(**RESUME, out=out, checkpoint_every=1e-9)
+    monkeypatch.setattr(ida, "ida_integrate", real)
+    with xr.open_dataset(out) as f:
+        assert f.attrs["status"] == "failed" and f.sizes["time"] == 4
+        n_file = f.sizes["step"]
+    with np.load(out.with_name(out.name + ".ckpt.npz")) as ck:
+        assert str(ck["integrator"]) == "ida" and int(ck["next_index"]) == 4
+        assert float(ck["t"]) == float(uninterrupted["time"][3])
+        assert ck["steps"].shape[0] == n_file - 1  # the failed interval's step is dropped
+        assert ck["steps"][-1, 0] == float(ck["t"])
+    _same_run(uninterrupted, evolve(**RESUME, out=out, resume=True))
+
+
+def test_ida_interrupt_between_output_times_then_resume(tmp_path, uninterrupted):
+    """A KeyboardInterrupt between output times: the checkpoint is the last output time."""
+    out, seen = tmp_path / "k.nc", {"n": 0}
+
+    def progress(t, dt, energy):
+        seen["n"] += 1
+        if seen["n"] == 100:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        evolve(**RESUME, out=out, progress=progress)
+    with np.load(out.with_name(out.name + ".ckpt.npz")) as ck:
+        assert str(ck["status"]) == "interrupted"
+        k = int(ck["next_index"])
+        assert 1 < k < 7 and float(ck["t"]) == float(uninterrupted["time"][k - 1])
+        assert ck["steps"][-1, 0] == float(ck["t"])
+    _same_run(uninterrupted, evolve(**RESUME, out=out, resume=True))
+
+
+def test_ida_and_bdf2_agree():
+    """Cross-check at rtol 1e-6. Against IDA at rtol 1e-10, bdf2's error is <= 1.7e-5 max h at
+    any snapshot (mostly from its first, backward Euler, steps) and 2.5e-6 at t = 10, IDA's
+    <= 2e-6: their difference is bounded by 2e-5 max h (final state: 5e-6)."""
+    kw = dict(SMALL, t_end=10.0, snapshots=5, step=StepOptions(rtol=1e-6))
+    a, b = evolve(**kw, integrator="ida"), evolve(**kw, integrator="bdf2")
+    assert a.attrs["integrator"] == "ida" and b.attrs["integrator"] == "bdf2"
+    scale = float(a["h"].max())
+    for k in FIELDS:
+        assert float(abs(a[k] - b[k]).max()) < 5e-5 * scale, k
+        assert float(abs(a[k][-1] - b[k][-1]).max()) < 1e-5 * scale, k
+    v = a["volume"].values  # exact up to round-off over the IDA run and its 5 restarts
+    assert np.abs(v / v[0] - 1).max() < 1e-12
+    assert a.attrs["energy_increases"] == 0
 
 
 def test_periodic_drop_statistics_and_angle():
@@ -175,15 +292,6 @@ def test_periodic_drop_statistics_and_angle():
     th1 = _single_drop_angle(x, np.roll(h, shift), xi, p, period)
     assert th1 == pytest.approx(th0, rel=1e-9)
     assert th0[0] == pytest.approx(1.5 * p.theta_Y_inf, abs=0.2)
-
-
-def test_ida_agrees_with_bdf2():
-    pytest.importorskip("sksundae")
-    kw = dict(SMALL, t_end=0.01, snapshots=2, step=StepOptions(rtol=1e-6, atol=1e-9))
-    a = evolve(**kw)
-    b = evolve(**kw, integrator="ida")
-    assert b.attrs["integrator"] == "ida" and b.attrs["status"] == "finished"
-    assert float(abs(a["h"] - b["h"]).max()) < 1e-5
 
 
 @pytest.mark.parametrize("kw, name", [

@@ -1,4 +1,5 @@
-"""SUNDIALS IDA on the gradient dynamics, against our BDF2 (softwet.meso.ida)."""
+"""SUNDIALS IDA on the gradient dynamics, against our BDF2 (softwet.meso.ida): stepping with a
+callback, restarts, consistent states and the OpenMP team size."""
 
 import math
 
@@ -7,7 +8,13 @@ import pytest
 
 from softwet.errors import ConvergenceError, ParameterError
 from softwet.meso.dynamics import Kinetics, MesoDynamics
-from softwet.meso.ida import ida_integrate, initial_derivative
+from softwet.meso.ida import (
+    _bundled_openmp,
+    consistent_state,
+    ida_integrate,
+    initial_derivative,
+    limit_openmp_threads,
+)
 from softwet.meso.integrate import BDF2State, StepOptions, bdf2
 from softwet.meso.params import MesoParams
 
@@ -92,3 +99,67 @@ def test_bad_input_and_failure_are_reported():
 
     with pytest.raises(ConvergenceError, match="IDA failed"):
         ida_integrate(Broken(), y0, [0.0, 1.0])
+
+
+def test_on_step_sees_every_step_and_can_stop():
+    d, y0 = _spreading(False)
+    seen = []
+    r = ida_integrate(d, y0, T, on_step=lambda t, y: seen.append((t, y)))
+    assert len(seen) == r.stats["steps"] and not r.stopped
+    t = np.array([s[0] for s in seen])
+    assert np.all(np.diff(t) > 0) and t[-1] == T[-1] == r.t_final
+    np.testing.assert_array_equal(seen[-1][1], r.y_final)
+    np.testing.assert_array_equal(r.y[-1], r.y_final)
+    assert r.dt_last == pytest.approx(t[-2] - t[-3])  # the last step only lands on T[-1]
+    # stopped after the first step beyond 0.05: the outputs reached so far, the state there
+    s = ida_integrate(d, y0, T, on_step=lambda t, y: t > 0.05)
+    assert s.stopped and 0.05 < s.t_final < 0.1 and list(s.t) == T[:3]
+    np.testing.assert_array_equal(s.y, r.y[:3])  # deterministic: the same steps
+    assert s.t_final == t[t > 0.05][0] and s.stats["steps"] == np.count_nonzero(t <= s.t_final)
+
+
+def test_consistent_state_fixes_only_the_algebraic_unknowns():
+    d, y0 = _spreading(False)
+    bad = y0.copy()
+    bad[d.algebraic] += 1.0
+    bad[d.dirichlet] = 1e-3
+    y = consistent_state(d, bad)
+    diff = np.ones(d.N, bool)
+    diff[np.union1d(d.algebraic, d.dirichlet)] = False
+    np.testing.assert_array_equal(y[diff], bad[diff])
+    np.testing.assert_allclose(y, y0, rtol=1e-12, atol=1e-14)
+    assert np.all(y[d.dirichlet] == 0)
+    assert ida_integrate(d, y, [0.0, 1e-3]).success
+
+
+def test_restart_late_in_the_run_is_cheap():
+    """Restarted from a (made consistent) late state, IDA goes on with few steps when the
+    pressures are out of its error test; with them in (absolute tolerance 1e-7 on p ~ 1), it
+    is held back at low order and small steps (worse on finer meshes)."""
+    d, y0 = _spreading(False)
+    r = ida_integrate(d, y0, [0.0, 10.0])
+    y = consistent_state(d, r.y_final)
+    fast = ida_integrate(d, y, [10.0, 13.0], first_step=r.dt_last)
+    slow = ida_integrate(d, y, [10.0, 13.0], first_step=r.dt_last, suppress_alg=False)
+    assert fast.stats["steps"] <= 25 and 2 * fast.stats["steps"] < slow.stats["steps"]
+    scale = d.fields(y0)["h"].max()
+    assert np.abs(fast.y[-1] - slow.y[-1])[::4].max() < 1e-4 * scale
+
+
+def test_runs_are_deterministic():
+    d, y0 = _spreading(True)
+    a, b = ida_integrate(d, y0, T[:4]), ida_integrate(d, y0, T[:4])
+    np.testing.assert_array_equal(a.y, b.y)
+    assert a.stats == b.stats
+
+
+def test_openmp_team_of_the_bundled_runtime():
+    lib = _bundled_openmp()
+    if lib is None:
+        assert limit_openmp_threads(1) is False
+        pytest.skip("scikit-sundae without a bundled OpenMP runtime")
+    before = lib.omp_get_max_threads()
+    try:
+        assert limit_openmp_threads(1) and lib.omp_get_max_threads() == 1
+    finally:
+        lib.omp_set_num_threads(before)

@@ -14,34 +14,64 @@ output times (``times``, or ``snapshots`` log-spaced times from 1e-6 t_end to t_
   marker of the equilibrium solver), cyclically on periodic domains; a wet set covering the whole
   domain is a film, not a drop. ``mean_drop_size`` is the mean width (sum of nodal weights) and
   ``mean_drop_volume`` the mean of int (h - h_a) dx over the drops;
-* on ``step`` (every accepted step, and the initial state as step 0): ``step_time``,
-  ``step_energy`` (excess), ``step_dt`` and ``step_dissipation`` = D_h + D_xi + D_u, to check
-  the decay of F and the balance dF/dt = -D.
+* on ``step`` (every accepted step, IDA's internal ones included, and the initial state as
+  step 0): ``step_time``, ``step_energy`` (excess), ``step_dt`` and ``step_dissipation`` =
+  D_h + D_xi + D_u, to check the decay of F and the balance dF/dt = -D.
+
+Integrators (``integrator``): 'bdf2' (the default) is our adaptive BDF2 (softwet.meso.integrate),
+the paper's scheme, which also rejects any step that would raise F; 'ida' is SUNDIALS IDA,
+variable-order BDF (orders 1-5) through softwet.meso.ida, the cross-check, which can only count
+energy increases (``attrs['energy_increases']``: steps raising F by more than
+``step.energy_slack`` max(|F|, 1); 0 on the spreading runs of the tests). Both get the same
+system, Jacobian and ``step.rtol``, ``step.atol``, and leave the pressures out of the error test;
+IDA also takes ``step.dt_max`` (as its max_step), the other step options are bdf2's.
+Measured by benchmarks/bench_dynamics.py (spreading drop to t = 100, 2 cores, two runs; wall
+times vary by ~20%): alone, IDA is 1.5-2.3x faster than bdf2 at the same rtol and a similar
+error at 801 nodes (error at t = 100 / max h: rtol 1e-4 0.49-0.62 s, 1.1e-5 against 0.90-0.91 s,
+8.0e-6; rtol 1e-6 0.64-0.71 s, 2.3e-6 against 1.37-1.45 s, 2.8e-6; 2-4x at 201 nodes), as it
+takes higher orders and reuses Jacobians (56-62 for 300-400 steps; bdf2 one per step). In
+evolve() it is restarted at every output time (below), each restart costing ~4 Jacobians and a
+few steps. On the default cap (1257 nodes, t_end = 100) IDA is 1.3-1.8x faster with 1 output
+time (rtol 1e-4: 0.94-1.06 s against 1.21-1.36 s; rtol 1e-6: 1.12-1.41 s against 2.03-2.38 s,
+at smaller errors), 1.2-1.5x faster with 10 at rtol 1e-6 (1.50-1.70 s against 2.07-2.19 s, max
+error over the snapshots 5e-6 against 1.7e-5; at rtol 1e-4 as fast but 4x less accurate), and
+1.5-1.9x slower with 50, the CLI default (rtol 1e-4: 3.02-3.20 s against 1.61-1.66 s; rtol
+1e-6: 3.54-3.56 s against 2.35-2.37 s; similar errors). Runs record many snapshots, so bdf2 is
+the default (faster there, and energy-safe); ``integrator='ida'`` is faster with few outputs.
+
+IDA runs go from output time to output time: IDA is started afresh at each from the state there,
+made consistent (softwet.meso.ida.consistent_state: p = dF/dh / w exactly; the fields are kept)
+with y' from initial_derivative, its first step the last full step before. The run is thus a
+deterministic function of the states at the output times, and those are what IDA's checkpoints
+hold. bdf2 runs are one step sequence, deterministic given the BDF2State (t, y, dt, history).
 
 Output file (``out``): NetCDF classic 64-bit offset (NETCDF3_64BIT_OFFSET), which a kill cannot
 corrupt (no HDF5 metadata): it is created at the start with an unlimited ``time`` dimension and
 the parameters as attributes, and every snapshot is written by opening it in append mode and
 closing it again, so that it can be read while the run goes on and after a kill. At the end (also
 after a failure) the file is rewritten atomically (temporary file, then os.replace) with the step
-history and the final attributes (solver statistics ``stats_*``, ``status``, ``stopped``).
+history and the final attributes (solver statistics ``stats_*``: for IDA steps,
+residual_evaluations, jacobian_evaluations, restarts and seconds, for bdf2 steps, rejected,
+rejected_energy, newton_iterations, jacobians, linear_solves and seconds; ``energy_increases``,
+``status``, ``stopped``).
 
-Checkpoints (``checkpoint``, default ``out + '.ckpt.npz'``; none without either): every
-``checkpoint_every`` wall-clock seconds (checked after each accepted step), after a failure or an
-interrupt, and at the end, an .npz is written atomically with the BDF2State (t, y, dt, history,
-counters by name), the index of the next snapshot, the scalar rows of the recorded snapshots,
-the step history and the run's configuration (parameters, kinetics, initial condition, mesh,
-output times; without ``out`` also the snapshot fields). ``resume=True`` checks the
-configuration (an error names what differs), truncates the output file to the recorded
-snapshots and goes on: the state and history are restored exactly and the step sequence is
-deterministic, so the result is that of an uninterrupted run. Step options and the integrator
-are not part of the configuration: a failed run may be resumed with other tolerances.
+Checkpoints (``checkpoint``, default ``out + '.ckpt.npz'``; none without either): at most every
+``checkpoint_every`` wall-clock seconds (bdf2: checked after each accepted step; IDA: at the
+first output time after the interval), after a failure or an interrupt (IDA: of the last output
+time, dropping the steps since), and at the end, an .npz is written atomically with the
+integrator's state (``integrator``; t, y, dt, bdf2's history, the counters by name), the index
+of the next snapshot, the scalar rows of the recorded snapshots, the step history and the run's
+configuration (parameters, kinetics, initial condition, mesh, output times; without ``out``
+also the snapshot fields). ``resume=True`` checks the configuration (an error names what
+differs), truncates the output file to the recorded snapshots and goes on: the state and history
+are restored exactly and the step sequence is deterministic, so the result is that of an
+uninterrupted run (bitwise, tests/meso/test_resume.py). Step options and the integrator are not
+part of the configuration: a failed run may be resumed with other tolerances, or with the other
+integrator (which then takes over t, y and dt, its counters starting from 0).
 
 ``until_steady=TOL`` stops when |dF/dt| / max(|F_excess|, gamma_LV h_a) < TOL (a rate, in units
 of 1 / time) between consecutive accepted steps, after at least MIN_STEADY_STEPS steps; the last
 snapshot is then taken at the stopping time and ``attrs['stopped']`` says why.
-
-``integrator='ida'`` uses softwet.meso.ida (SUNDIALS IDA) for all output times in one call: no
-step history (only step 0), checkpoints, resume or until_steady.
 """
 
 from __future__ import annotations
@@ -390,14 +420,48 @@ def _write_final(path: Path, ds: xr.Dataset) -> None:
     _atomic(path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4", format=NC_FORMAT))
 
 
+# -- integrator states ----------------------------------------------------------------------------
+@dataclass
+class IDAState:
+    """An IDA run at an output time (or where it stopped): IDA is restarted from (t, y) there,
+    so this is all it needs to go on (checkpointed as it is)."""
+
+    t: float
+    y: np.ndarray
+    dt: float = 0.0  # the last full internal step: the restart's first step (0: IDA's choice)
+    history: list[tuple[float, np.ndarray]] = field(default_factory=list)  # none: a restart
+    steps: int = 0
+    residual_evaluations: int = 0
+    jacobian_evaluations: int = 0
+    restarts: int = 0
+    seconds: float = 0.0
+
+    def stats(self) -> dict[str, Any]:
+        return {k: v for k, v in asdict(self).items() if k not in ("y", "history")}
+
+
+State = BDF2State | IDAState
+
+
+def _integrator(st: State) -> str:
+    return "ida" if isinstance(st, IDAState) else "bdf2"
+
+
+def _ida_module() -> Any:
+    try:
+        return importlib.import_module("softwet.meso.ida")
+    except ImportError as err:
+        raise ParameterError("integrator", "ida", "'bdf2'", f"softwet.meso.ida: {err}") from err
+
+
 # -- checkpoints ----------------------------------------------------------------------------------
-def _save_checkpoint(path: Path, st: BDF2State, seconds: float, next_index: int,
+def _save_checkpoint(path: Path, st: State, seconds: float, next_index: int,
                      records: list, steps: list, config: dict[str, Any], status: str,
                      stopped: str, with_fields: bool) -> None:
     records = records[:next_index]
     rows = np.array([[r[0], *(r[2][k] for k in SCALARS)] for r in records], dtype=float)
     arrays: dict[str, Any] = {
-        "t": st.t, "y": st.y, "dt": st.dt,
+        "integrator": np.array(_integrator(st)), "t": st.t, "y": st.y, "dt": st.dt,
         "hist_t": np.array([h[0] for h in st.history], dtype=float),
         "hist_y": np.array([h[1] for h in st.history], dtype=float).reshape(-1, st.y.size),
         "counters": np.array(json.dumps({**st.stats(), "seconds": seconds})),
@@ -436,7 +500,9 @@ def _load_checkpoint(path: Path, config: dict[str, Any]) -> dict[str, Any]:
                              "resume with the parameters of the interrupted run")
     counters = {k: v for k, v in json.loads(str(ck["counters"])).items() if k not in ("t", "dt")}
     history = [(float(t), y.copy()) for t, y in zip(ck["hist_t"], ck["hist_y"], strict=True)]
-    ck["state"] = BDF2State(float(ck["t"]), ck["y"].copy(), float(ck["dt"]), history, **counters)
+    ck["integrator"] = str(ck.get("integrator", "bdf2"))  # older checkpoints: BDF2 only
+    cls = IDAState if ck["integrator"] == "ida" else BDF2State
+    ck["state"] = cls(float(ck["t"]), ck["y"].copy(), float(ck["dt"]), history, **counters)
     return ck
 
 
@@ -463,8 +529,9 @@ class _Run:
     records: list = field(default_factory=list)  # (t, fields, scalars); fields only without out
     steps: list = field(default_factory=list)  # (t, energy, dt, dissipation)
     callback: Callable | None = None
+    energy_slack: float = STEP.energy_slack
 
-    def snapshot(self, st: BDF2State) -> None:
+    def snapshot(self, st: State) -> None:
         y = st.y
         f = self.system.fields(y)
         fields = {k: f[k] for k in FIELDS}
@@ -476,28 +543,59 @@ class _Run:
         if self.callback is not None:
             self.callback(st.t, f, sc)
 
-    def step_row(self, st: BDF2State) -> tuple[float, ...]:
-        d = self.system.dissipation(st.y)
-        dt = st.t - st.history[-1][0] if st.history else 0.0
-        row = (st.t, self.system.free_energy(st.y) - self.flat, dt,
-               d["D_h"] + d["D_xi"] + d["D_u"])
+    def step_values(self, t: float, y: np.ndarray, dt: float) -> tuple[float, ...]:
+        d = self.system.dissipation(y)
+        return (t, self.system.free_energy(y) - self.flat, dt, d["D_h"] + d["D_xi"] + d["D_u"])
+
+    def step_row(self, t: float, y: np.ndarray, dt: float) -> tuple[float, ...]:
+        row = self.step_values(t, y, dt)
         self.steps.append(row)
         return row
 
-    def save(self, st: BDF2State, seconds: float, next_index: int, status: str,
-             stopped: str = "") -> None:
+    def energy_increases(self) -> int:
+        """Steps that raised F by more than energy_slack max(|F|, 1) (bdf2 rejects them)."""
+        e = np.array([r[1] for r in self.steps], dtype=float)
+        if e.size < 2:
+            return 0
+        tol = self.energy_slack * np.maximum(np.abs(e[:-1] + self.flat), 1.0)
+        return int(np.count_nonzero(np.diff(e) > tol))
+
+    def save(self, st: State, seconds: float, next_index: int, status: str,
+             stopped: str = "", n_steps: int | None = None) -> None:
+        """Checkpoint ``st`` (the state after ``n_steps`` step rows, default all)."""
         if self.checkpoint is not None:
-            _save_checkpoint(self.checkpoint, st, seconds, next_index, self.records, self.steps,
+            steps = self.steps if n_steps is None else self.steps[:n_steps]
+            _save_checkpoint(self.checkpoint, st, seconds, next_index, self.records, steps,
                              self.config, status, stopped, self.out is None)
 
     def finish(self, stats: dict[str, Any], status: str, stopped: str = "") -> xr.Dataset:
         attrs = {**self.attrs, **netcdf_attrs(stats, "stats_"), "status": status,
-                 "stopped": stopped}
+                 "stopped": stopped, "energy_increases": self.energy_increases()}
         if self.out is None:
             return _dataset(self.system.x, self.records, self.steps, attrs)
         recs = _read_records(self.out, len(self.records))
         _write_final(self.out, _dataset(self.system.x, recs, self.steps, attrs))
         return read_netcdf(self.out)
+
+    def failed(self, st: State, next_index: int, err: Exception,
+               n_steps: int | None = None) -> EvolveError:
+        """Checkpoint and write the run so far after a failure; the error to raise."""
+        msg = str(err).split("; residual history")[0]
+        self.save(st, st.seconds, next_index, "failed", msg, n_steps)
+        ds = self.finish(st.stats(), "failed", f"integration error: {msg}")
+        where = ", ".join(f"{n} {p}" for n, p in (("data so far in", self.out),
+                                                   ("checkpoint", self.checkpoint))
+                          if p is not None)
+        return EvolveError(f"time integration failed: {msg}" + (f"; {where}" if where else "")
+                           + " (it may be resumed, e.g. with other tolerances)", ds)
+
+
+def _steady(until_steady: float | None, steps: int, row: tuple[float, ...],
+            prev: tuple[float, ...], scale: float) -> bool:
+    """|dF/dt| / max(|F|, scale) < until_steady between two step rows (after enough steps)."""
+    if until_steady is None or steps < MIN_STEADY_STEPS:
+        return False
+    return abs(row[1] - prev[1]) / (row[0] - prev[0]) / max(abs(row[1]), scale) < until_steady
 
 
 def evolve(params: MesoParams | None = None, *, kinetics: Kinetics = KINETICS,
@@ -518,10 +616,11 @@ def evolve(params: MesoParams | None = None, *, kinetics: Kinetics = KINETICS,
     angle the drop recedes), 'film' (``film_height`` in units of h_a, default 3, relative
     perturbation ``amplitude``, ``seed``, ``length``, spacing ``film_dx`` h_a; periodic by
     default) or 'substrate'. Parameters as a MesoParams and/or keyword changes
-    (``ell_ec=0.05, gamma_SV1=1.0``). ``callback(t, fields, scalars)`` is called at each
-    snapshot, ``progress(t, dt, energy)`` after each accepted step. Raises EvolveError (an
-    IntegrationError) after writing the data so far and a checkpoint when the step size falls
-    below ``step.dt_min``.
+    (``ell_ec=0.05, gamma_SV1=1.0``). ``integrator``: 'bdf2' (our BDF2, the default) or
+    'ida' (SUNDIALS IDA). ``callback(t, fields, scalars)`` is called at each snapshot,
+    ``progress(t, dt, energy)`` after each accepted (internal) step. Raises EvolveError (an
+    IntegrationError) after writing the data so far and a checkpoint when the integration
+    fails (IDA gives up, or the BDF2 step size falls below ``step.dt_min``).
     """
     params = (params or MesoParams()).with_(**changes)
     if integrator not in INTEGRATORS:
@@ -530,8 +629,7 @@ def evolve(params: MesoParams | None = None, *, kinetics: Kinetics = KINETICS,
         raise ParameterError("until_steady", until_steady, "a finite tolerance > 0")
     if not checkpoint_every > 0:
         raise ParameterError("checkpoint_every", checkpoint_every, "> 0 seconds")
-    if integrator == "ida" and (resume or until_steady is not None):
-        raise ParameterError("integrator", integrator, "'bdf2' for resume and until_steady")
+    ida = _ida_module() if integrator == "ida" else None
     ts = output_times(t_end, snapshots, times)
     (x, h, xi, u, period), settings = initial_condition(
         params, initial, initial_angle=initial_angle, film_height=film_height,
@@ -544,7 +642,7 @@ def evolve(params: MesoParams | None = None, *, kinetics: Kinetics = KINETICS,
     config = {**params.flat(), "eta": kinetics.eta, "zeta": kinetics.zeta, **settings,
               "times": [float(t) for t in ts]}
     out = Path(out) if out is not None else None
-    if checkpoint is None and out is not None and integrator == "bdf2":
+    if checkpoint is None and out is not None:
         checkpoint = out.with_name(out.name + ".ckpt.npz")
     ckpt = Path(checkpoint) if checkpoint is not None else None
     attrs = netcdf_attrs({**config, "times": None, "t_end": float(ts[-1]),
@@ -553,21 +651,26 @@ def evolve(params: MesoParams | None = None, *, kinetics: Kinetics = KINETICS,
     attrs |= {"kind": "meso_evolve", "integrator": integrator,
               "theta_Y_inf_deg": params.theta_Y_inf, "energy_flat": flat, "n_nodes": x.size,
               "softwet_version": softwet.__version__}
-    run = _Run(system, flat, out, ckpt, config, attrs, callback=callback)
+    run = _Run(system, flat, out, ckpt, config, attrs, callback=callback,
+               energy_slack=step.energy_slack)
     for p in (out, ckpt):
         if p is not None:
             p.parent.mkdir(parents=True, exist_ok=True)
-    if integrator == "ida":
-        return _evolve_ida(run, y0, ts, step, progress)
 
+    st: State
     if resume:
         if ckpt is None:
             raise ParameterError("resume", None, "a checkpoint (or out) path")
         ck = _load_checkpoint(ckpt, config)
         st, k0 = ck["state"], int(ck["next_index"])
-        st.dt = max(st.dt, step.dt_min)
         if st.y.size != y0.size:
             raise ParameterError("resume", os.fspath(ckpt), f"a state of {y0.size} unknowns")
+        if ida is not None and not isinstance(st, IDAState):  # a bdf2 run goes on with IDA
+            st = IDAState(st.t, ida.consistent_state(system, st.y), st.dt)
+        elif ida is None and not isinstance(st, BDF2State):  # an IDA run goes on with bdf2
+            st = BDF2State(st.t, st.y, st.dt if st.dt > 0 else step.dt0)
+        if isinstance(st, BDF2State):
+            st.dt = max(st.dt, step.dt_min)
         if out is not None:
             if not out.exists():
                 raise ParameterError("resume", os.fspath(out), "the run's existing output file")
@@ -581,17 +684,38 @@ def evolve(params: MesoParams | None = None, *, kinetics: Kinetics = KINETICS,
         if str(ck["status"]) in ("finished", "steady"):  # nothing left to do
             return run.finish(st.stats(), str(ck["status"]), str(ck["stopped"]))
     else:
-        st, k0 = BDF2State(0.0, y0, step.dt0), 1
+        st = IDAState(0.0, y0) if ida is not None else BDF2State(0.0, y0, step.dt0)
+        k0 = 1
         if out is not None:
             _create_nc(out, x, {**attrs, "status": "running"}, [])
         run.snapshot(st)
-        run.step_row(st)
+        run.step_row(0.0, y0, 0.0)
 
     all_t = np.concatenate([[0.0], ts])
+    if ida is not None:
+        assert isinstance(st, IDAState)
+        st, k, steady = _run_ida(ida, run, st, k0, all_t, step, progress, until_steady,
+                                 checkpoint_every)
+    else:
+        assert isinstance(st, BDF2State)
+        st, k, steady = _run_bdf2(run, st, k0, all_t, step, progress, until_steady,
+                                  checkpoint_every)
+    status = "steady" if steady else "finished"
+    stopped = (f"steady state: |dF/dt| / max(|F|, gamma_LV h_a) < {until_steady:g} at "
+               f"t = {st.t:.6g}") if steady else ""
+    run.save(st, st.seconds, k, status, stopped)
+    return run.finish(st.stats(), status, stopped)
+
+
+def _run_bdf2(run: _Run, st: BDF2State, k: int, all_t: np.ndarray, step: StepOptions,
+              progress: Callable | None, until_steady: float | None,
+              checkpoint_every: float) -> tuple[BDF2State, int, bool]:
+    """BDF2 over the output times all_t[k:]: one step sequence, checkpoints at any step."""
+    system = run.system
     mask = np.ones(system.N, bool)
     mask[system.algebraic] = False
-    scale = params.surface.gamma_LV * params.h_a
-    k, last_save, clock, steady = k0, time.monotonic(), time.perf_counter(), False
+    scale = system.params.surface.gamma_LV * system.params.h_a
+    last_save, clock, steady = time.monotonic(), time.perf_counter(), False
     base_seconds = st.seconds
 
     def seconds() -> float:
@@ -599,16 +723,14 @@ def evolve(params: MesoParams | None = None, *, kinetics: Kinetics = KINETICS,
 
     def on_step(s: BDF2State) -> bool:
         nonlocal last_save, steady
-        t_prev, e_prev = run.steps[-1][:2]
-        row = run.step_row(s)
+        prev = run.steps[-1]
+        row = run.step_row(s.t, s.y, s.t - s.history[-1][0])
         if progress is not None:
             progress(s.t, row[2], row[1])
         if time.monotonic() - last_save >= checkpoint_every:
             run.save(s, seconds(), k, "running")
             last_save = time.monotonic()
-        if until_steady is not None and s.steps >= MIN_STEADY_STEPS:
-            rate = abs(row[1] - e_prev) / (s.t - t_prev) / max(abs(row[1]), scale)
-            steady = rate < until_steady
+        steady = _steady(until_steady, s.steps, row, prev, scale)
         return steady
 
     try:
@@ -624,49 +746,61 @@ def evolve(params: MesoParams | None = None, *, kinetics: Kinetics = KINETICS,
                 run.save(st, st.seconds, k, "running")
                 last_save = time.monotonic()
     except IntegrationError as err:
-        msg = str(err).split("; residual history")[0]
-        run.save(st, st.seconds, k, "failed", msg)
-        ds = run.finish(st.stats(), "failed", f"integration error: {msg}")
-        where = ", ".join(f"{n} {p}" for n, p in (("data so far in", out),
-                                                   ("checkpoint", ckpt)) if p is not None)
-        raise EvolveError(f"time integration failed: {msg}" + (f"; {where}" if where else "")
-                          + " (it may be resumed, e.g. with other tolerances)", ds) from err
+        raise run.failed(st, k, err) from err
     except KeyboardInterrupt:
         run.save(st, seconds(), k, "interrupted")
         raise
-    status = "steady" if steady else "finished"
-    stopped = (f"steady state: |dF/dt| / max(|F|, gamma_LV h_a) < {until_steady:g} at "
-               f"t = {st.t:.6g}") if steady else ""
-    run.save(st, st.seconds, k, status, stopped)
-    return run.finish(st.stats(), status, stopped)
+    return st, k, steady
 
 
-def _evolve_ida(run: _Run, y0: np.ndarray, ts: np.ndarray, step: StepOptions,
-                progress: Callable | None) -> xr.Dataset:
-    """All output times in one call of softwet.meso.ida.ida_integrate."""
-    try:
-        ida = importlib.import_module("softwet.meso.ida")
-    except ImportError as err:
-        raise ParameterError("integrator", "ida", "'bdf2'", f"softwet.meso.ida: {err}") from err
+def _run_ida(ida: Any, run: _Run, st: IDAState, k: int, all_t: np.ndarray, step: StepOptions,
+             progress: Callable | None, until_steady: float | None,
+             checkpoint_every: float) -> tuple[IDAState, int, bool]:
+    """IDA from output time to output time, restarted at each from the state there (made
+    consistent), so that the run is deterministic at that granularity: checkpoints (of that
+    state) only at output times, and a resumed run is the uninterrupted one."""
     system = run.system
-    if run.out is not None:
-        _create_nc(run.out, system.x, {**run.attrs, "status": "running"}, [])
-    run.snapshot(BDF2State(0.0, y0, step.dt0))
-    run.step_row(BDF2State(0.0, y0, step.dt0))
-    clock = time.perf_counter()
-    try:
-        res = ida.ida_integrate(system, y0, np.concatenate([[0.0], ts]), rtol=step.rtol,
-                                atol=step.atol)
-    except ConvergenceError as err:
-        run.finish({"seconds": time.perf_counter() - clock}, "failed", str(err))
-        raise EvolveError(f"IDA failed: {err}") from err
-    stats = {**res.stats, "seconds": time.perf_counter() - clock}
-    Y = np.asarray(res.y)
-    for t, y in zip(np.asarray(res.t)[1:], Y[1:], strict=True):
-        run.snapshot(BDF2State(float(t), y, math.nan, steps=int(res.stats.get("steps", 0))))
+    scale = system.params.surface.gamma_LV * system.params.h_a
+    max_step = step.dt_max if math.isfinite(step.dt_max) else 0.0
+    last_save, steady = time.monotonic(), False
+    n_steps = len(run.steps)  # step rows up to st.t
+    done = 0  # internal steps of the current segment
+
+    def on_step(t: float, y: np.ndarray) -> bool:
+        nonlocal steady, done
+        done += 1
+        prev = run.steps[-1]
+        row = run.step_row(t, y, t - prev[0])
         if progress is not None:
-            progress(float(t), math.nan, run.records[-1][2]["energy"])
-    if not res.success:
-        run.finish(stats, "failed", res.message)
-        raise EvolveError(f"IDA failed: {res.message}")
-    return run.finish(stats, "finished")
+            progress(t, row[2], row[1])
+        steady = _steady(until_steady, st.steps + done, row, prev, scale)
+        return steady
+
+    try:
+        while k < all_t.size:
+            t_next, done = float(all_t[k]), 0
+            clock = time.perf_counter()
+            res = ida.ida_integrate(system, st.y, [st.t, t_next], rtol=step.rtol,
+                                    atol=step.atol, max_step=max_step,
+                                    first_step=min(st.dt, t_next - st.t) if st.dt > 0 else 0.0,
+                                    on_step=on_step)
+            y = ida.consistent_state(system, res.y_final)
+            run.steps[-1] = run.step_values(res.t_final, y, run.steps[-1][2])
+            s = res.stats
+            st = IDAState(res.t_final, y, res.dt_last, [], st.steps + s["steps"],
+                          st.residual_evaluations + s["residual_evaluations"],
+                          st.jacobian_evaluations + s["jacobian_evaluations"], st.restarts + 1,
+                          st.seconds + time.perf_counter() - clock)
+            run.snapshot(st)
+            k, n_steps = k + 1, len(run.steps)
+            if steady:
+                break
+            if time.monotonic() - last_save >= checkpoint_every:
+                run.save(st, st.seconds, k, "running")
+                last_save = time.monotonic()
+    except ConvergenceError as err:  # from the last output time: the steps since are dropped
+        raise run.failed(st, k, err, n_steps) from err
+    except KeyboardInterrupt:
+        run.save(st, st.seconds, k, "interrupted", n_steps=n_steps)
+        raise
+    return st, k, steady
