@@ -21,7 +21,7 @@ def invoke(*args: str) -> Result:
 
 @pytest.mark.parametrize("cmd", [[], ["meso"], ["meso", "equilibrium"], ["meso", "branch"],
                                  ["meso", "evolve"], ["plot"], ["plot", "kymograph"],
-                                 ["plot", "dissipation"], ["run"]])
+                                 ["plot", "dissipation"], ["plot", "coarsening"], ["run"]])
 def test_help(cmd: list[str]) -> None:
     res = invoke(*cmd, "--help")
     assert res.exit_code == 0, res.output
@@ -136,6 +136,9 @@ def test_evolve_and_plots(evolve_run) -> None:
     res = invoke("plot", "kymograph", str(d / "run.nc"))
     assert res.exit_code == 0, res.output
     assert (d / "run-kymograph.png").stat().st_size > 1000
+    res = invoke("plot", "coarsening", str(d / "run.nc"))
+    assert res.exit_code == 0, res.output
+    assert (d / "run-coarsening.png").stat().st_size > 1000
     res = invoke("plot", "dissipation", str(d / "run.nc"), str(d / "run.nc"), "--labels", "a,b",
                  "--which", "D_u,D_h,D_xi", "--out", str(d / "fig" / "diss.png"))
     assert res.exit_code == 0, res.output

@@ -440,6 +440,20 @@ def kymograph_cmd(run: Path, out: Path | None) -> None:
     click.echo(f"wrote {path}", err=True)
 
 
+@plot.command("coarsening")
+@click.argument("run", type=_RUN)
+@click.option("--out", type=_FIG, help="figure file [default: RUN-coarsening.png]")
+def coarsening_cmd(run: Path, out: Path | None) -> None:
+    """Number of drops and mean drop size against time (dewetting and coarsening of a film)."""
+    from softwet.io.netcdf import read_netcdf
+    from softwet.plots.dynamics import plot_coarsening
+
+    path = _figure_path(run, out, "coarsening")
+    with user_errors():
+        plot_coarsening(read_netcdf(run), path)
+    click.echo(f"wrote {path}", err=True)
+
+
 @plot.command("dissipation")
 @click.argument("runs", type=_RUN, nargs=-1, required=True)
 @click.option("--out", type=_FIG, help="figure file [default: RUN-dissipation.png]")

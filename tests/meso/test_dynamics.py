@@ -13,14 +13,14 @@ from softwet.meso.params import MesoParams
 P = MesoParams(ell_ec=0.3, h_a=0.01).with_(lam_inf=1.2, gamma_SV1=1.0)
 
 
-def _system(periodic: bool, n: int = 25, kin: Kinetics | None = None):
+def _system(periodic: bool, n: int = 25, kin: Kinetics | None = None, p: MesoParams = P):
     kin = kin or Kinetics(2.0, 3.0)
     rng = np.random.default_rng(0)
     if periodic:
         x = np.sort(rng.uniform(-1, 1, n))
-        return MesoDynamics(P, x, kin, period=2.5), rng
+        return MesoDynamics(p, x, kin, period=2.5), rng
     x = np.sort(rng.uniform(-1, 1, n))
-    return MesoDynamics(P, x, kin), rng
+    return MesoDynamics(p, x, kin), rng
 
 
 def _fields(d):
@@ -35,9 +35,9 @@ def _diff(d):
     return m
 
 
-@pytest.mark.parametrize("periodic", [False, True])
-def test_jacobian_matches_finite_differences(periodic):
-    d, rng = _system(periodic)
+@pytest.mark.parametrize("periodic,long_wave", [(False, False), (True, False), (False, True)])
+def test_jacobian_matches_finite_differences(periodic, long_wave):
+    d, rng = _system(periodic, p=P.with_(long_wave=long_wave))
     y = d.state(*_fields(d)) + 1e-3 * rng.standard_normal(d.N)
     y[d.dirichlet] = 0.0
     yp = 0.1 * rng.standard_normal(d.N)
