@@ -426,18 +426,22 @@ _RUN = click.Path(exists=True, dir_okay=False, path_type=Path)
 _FIG = click.Path(dir_okay=False, path_type=Path)
 
 
+def _plot_run(run: Path, out: Path | None, what: str, plotter: str) -> None:
+    from softwet.io.netcdf import read_netcdf
+    from softwet.plots import dynamics
+
+    path = _figure_path(run, out, what)
+    with user_errors():
+        getattr(dynamics, plotter)(read_netcdf(run), path)
+    click.echo(f"wrote {path}", err=True)
+
+
 @plot.command("kymograph")
 @click.argument("run", type=_RUN)
 @click.option("--out", type=_FIG, help="figure file [default: RUN-kymograph.png]")
 def kymograph_cmd(run: Path, out: Path | None) -> None:
     """Space-time plots of h, xi and u - (lam_inf - 1) X, X = x - u (fig:dynamics (a)-(c))."""
-    from softwet.io.netcdf import read_netcdf
-    from softwet.plots.dynamics import plot_kymograph
-
-    path = _figure_path(run, out, "kymograph")
-    with user_errors():
-        plot_kymograph(read_netcdf(run), path)
-    click.echo(f"wrote {path}", err=True)
+    _plot_run(run, out, "kymograph", "plot_kymograph")
 
 
 @plot.command("coarsening")
@@ -445,13 +449,7 @@ def kymograph_cmd(run: Path, out: Path | None) -> None:
 @click.option("--out", type=_FIG, help="figure file [default: RUN-coarsening.png]")
 def coarsening_cmd(run: Path, out: Path | None) -> None:
     """Number of drops and mean drop size against time (dewetting and coarsening of a film)."""
-    from softwet.io.netcdf import read_netcdf
-    from softwet.plots.dynamics import plot_coarsening
-
-    path = _figure_path(run, out, "coarsening")
-    with user_errors():
-        plot_coarsening(read_netcdf(run), path)
-    click.echo(f"wrote {path}", err=True)
+    _plot_run(run, out, "coarsening", "plot_coarsening")
 
 
 @plot.command("dissipation")

@@ -33,6 +33,17 @@ def _snapshots(path) -> int:
         return 0
 
 
+def _kill_after_checkpoint(victim: subprocess.Popen, ckpt, run) -> None:
+    """SIGKILL the run once it has a checkpoint and at least 3 snapshots."""
+    deadline = time.monotonic() + 60
+    while not (ckpt.exists() and _snapshots(run) >= 3):
+        assert victim.poll() is None, "the run ended before it could be killed"
+        assert time.monotonic() < deadline
+        time.sleep(0.02)
+    victim.send_signal(signal.SIGKILL)
+    assert victim.wait() == -signal.SIGKILL
+
+
 @pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="needs SIGKILL")
 def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path):
     ref, run = tmp_path / "ref.nc", tmp_path / "run.nc"
@@ -42,13 +53,7 @@ def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path):
                             stderr=subprocess.PIPE, env=env)
     victim = subprocess.Popen(_cli("--out", str(run)), stdout=subprocess.DEVNULL,
                               stderr=subprocess.DEVNULL, env=env)
-    deadline = time.monotonic() + 60
-    while not (ckpt.exists() and _snapshots(run) >= 3):
-        assert victim.poll() is None, "the run ended before it could be killed"
-        assert time.monotonic() < deadline
-        time.sleep(0.02)
-    victim.send_signal(signal.SIGKILL)
-    assert victim.wait() == -signal.SIGKILL
+    _kill_after_checkpoint(victim, ckpt, run)
     # the file written so far is readable
     with xr.open_dataset(run) as part:
         part.load()
@@ -95,13 +100,7 @@ def test_killed_bdf2_run_resumes_bitwise(tmp_path):
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     victim = subprocess.Popen(_cli("--out", str(run), integrator="bdf2"),
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.monotonic() + 60
-    while not (ckpt.exists() and _snapshots(run) >= 3):
-        assert victim.poll() is None, "the run ended before it could be killed"
-        assert time.monotonic() < deadline
-        time.sleep(0.02)
-    victim.send_signal(signal.SIGKILL)
-    assert victim.wait() == -signal.SIGKILL
+    _kill_after_checkpoint(victim, ckpt, run)
     with xr.open_dataset(run) as part:
         assert part.attrs["status"] == "running" and np.all(np.isfinite(part["h"].values))
     resumed = subprocess.run(_cli("--out", str(run), "--resume", integrator="bdf2"),
