@@ -56,7 +56,8 @@ def plot_kymograph(ds: xr.Dataset, path: str | os.PathLike[str] | None = None) -
     h, xi, u = (ds[k].values[keep] for k in ("h", "xi", "u"))
     panels = [(h, r"$h$", "viridis", False), (xi, r"$\xi$", "RdBu_r", True),
               (u - (lam - 1) * (x - u), r"$u-(\lambda_\infty-1)X$", "PuOr_r", True)]
-    fig = Figure(figsize=(11.0, 3.4), layout="constrained")
+    fig = Figure(figsize=(13.0, 3.6), layout="constrained")
+    fig.get_layout_engine().set(wspace=0.08)
     axes = fig.subplots(1, 3, sharey=True)
     xe = np.linspace(lo, hi, N_GRID + 1) / scale
     te = _log_edges(t)
