@@ -1,0 +1,98 @@
+"""Structured start mesh of the reference substrate and mesh queries (sec:twomodels).
+
+The substrate X in [-W/2, W/2] (or [0, W/2] for the mirror-symmetric half), Y in [-H, 0] is cut
+into squares of side about W / nx, each split into two triangles with mirror-symmetric diagonals,
+so that the half and the full domain carry the same elements. The contact lines X = +-R are
+vertices, named ``clR`` / ``clL`` (points), and the top is split into ``wet`` (|X| < R) and ``dry``.
+"""
+
+from __future__ import annotations
+
+import ngsolve as ng
+import numpy as np
+from netgen.meshing import Element0D, Element1D, Element2D, FaceDescriptor, MeshPoint, Pnt
+from netgen.meshing import Mesh as NGMesh
+
+BOUNDARIES = ("bottom", "side", "axis", "wet", "dry")
+
+
+def _axis_grid(R: float, half_width: float, h: float) -> np.ndarray:
+    """Nodes 0..half_width, uniform on [0, R] and on [R, W/2], with R a node."""
+    n1 = max(1, round(R / h))
+    n2 = max(1, round((half_width - R) / h))
+    return np.concatenate([np.linspace(0, R, n1 + 1), np.linspace(R, half_width, n2 + 1)[1:]])
+
+
+def structured_mesh(width: float, depth: float, nx: int, full_domain: bool, R: float = 1.0) -> ng.Mesh:
+    """Triangulated squares of side ~ width / nx; see the module docstring for the names."""
+    h = width / nx
+    xr = _axis_grid(R, width / 2, h)
+    xs = np.concatenate([-xr[:0:-1], xr]) if full_domain else xr
+    ny = max(1, round(depth / h))
+    ys = np.linspace(-depth, 0.0, ny + 1)
+    m = NGMesh(dim=2)
+    pid = {}
+    for j, yy in enumerate(ys):
+        for i, xx in enumerate(xs):
+            pid[i, j] = m.Add(MeshPoint(Pnt(float(xx), float(yy), 0.0)))
+    m.Add(FaceDescriptor(surfnr=1, domin=1, bc=1))
+    m.SetMaterial(1, "substrate")
+    i_axis = len(xr) - 1 if full_domain else 0
+    for j in range(ny):
+        for i in range(len(xs) - 1):
+            a, b, c, d = pid[i, j], pid[i + 1, j], pid[i + 1, j + 1], pid[i, j + 1]
+            right = i >= i_axis
+            k = (i - i_axis) if right else (i_axis - 1 - i)
+            if ((k + j) % 2 == 0) == right:
+                m.Add(Element2D(1, [a, b, c]))
+                m.Add(Element2D(1, [a, c, d]))
+            else:
+                m.Add(Element2D(1, [a, b, d]))
+                m.Add(Element2D(1, [b, c, d]))
+    idx = {name: k + 1 for k, name in enumerate(BOUNDARIES)}
+    nxs = len(xs) - 1
+    for i in range(nxs):
+        m.Add(Element1D([pid[i, 0], pid[i + 1, 0]], index=idx["bottom"]))
+        xm = 0.5 * (xs[i] + xs[i + 1])
+        m.Add(Element1D([pid[i + 1, ny], pid[i, ny]], index=idx["wet" if abs(xm) < R else "dry"]))
+    for j in range(ny):
+        m.Add(Element1D([pid[nxs, j], pid[nxs, j + 1]], index=idx["side"]))
+        m.Add(Element1D([pid[0, j + 1], pid[0, j]], index=idx["side" if full_domain else "axis"]))
+    for name, k in idx.items():
+        m.SetBCName(k - 1, name)
+    cl = [("clR", R)] + ([("clL", -R)] if full_domain else [])
+    for k, (name, X) in enumerate(cl, start=1):
+        i = int(np.argmin(np.abs(xs - X)))
+        m.Add(Element0D(pid[i, ny], index=k))
+        m.SetCD2Name(k, name)
+    return ng.Mesh(m)
+
+
+def vertices(mesh: ng.Mesh) -> np.ndarray:
+    """Vertex coordinates, shape (nv, 2)."""
+    return np.array([mesh[ng.NodeId(ng.VERTEX, i)].point for i in range(mesh.nv)])
+
+
+def element_vertices(mesh: ng.Mesh) -> np.ndarray:
+    """Vertex numbers of the triangles, shape (ne, 3)."""
+    return np.array([[v.nr for v in el.vertices] for el in mesh.Elements(ng.VOL)])
+
+
+def top_nodes(mesh: ng.Mesh) -> np.ndarray:
+    """Sorted X of the vertices on the surface Y = 0."""
+    v = vertices(mesh)
+    return np.sort(v[np.abs(v[:, 1]) < 1e-13, 0])
+
+
+def contact_neighbours(mesh: ng.Mesh, R: float = 1.0) -> tuple[float, float]:
+    """Sizes of the surface segments just inside and just outside the contact line X = R."""
+    top = top_nodes(mesh)
+    k = int(np.argmin(np.abs(top - R)))
+    return float(top[k] - top[k - 1]), float(top[k + 1] - top[k])
+
+
+def min_element_size(mesh: ng.Mesh) -> float:
+    """Smallest longest-edge of the triangles."""
+    v = vertices(mesh)[element_vertices(mesh)]
+    edges = np.linalg.norm(v - np.roll(v, 1, axis=1), axis=2)
+    return float(edges.max(axis=1).min())

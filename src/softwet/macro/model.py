@@ -1,0 +1,147 @@
+"""The neo-Hookean drop problem as NGSolve forms: one energy, the drop's work, eq:mueq.
+
+Unknowns: the displacement U (P2) and the pressure p (P1) of the Taylor-Hood pair, plus six
+numbers: theta_L, the current contact-line position r = x(R, 0), and the one-sided surface
+tangents r'(R-) = (a_i, b_i), r'(R+) = (a_o, b_o). The energy eq:Echi is written once
+(``energy_densities``); its first and second variations come from NGSolve's automatic
+differentiation (``Variation``), the same expressions give the energy's value. The drop's
+traction eq:work is a follower load (point forces gamma_LV t at the contact lines, the Laplace
+pressure Delta P = gamma_LV sin(theta_L) / r along the current normal) whose Jacobian NGSolve
+linearises exactly, and theta_L is closed by mu_SV(lam_o) = mu_SL(lam_i) (eq:mueq).
+
+One-sided tangents: along a surface edge of a P2 field r'(X) is linear, so its end value is
+extracted exactly as int w r' dX with the weight w = (4 - 6 s / d) / d on the adjacent segment of
+length d (s = distance from the contact line), which integrates 1 and s^1 to 1 and 0.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import ngsolve as ng
+import numpy as np
+
+from softwet.macro.params import MacroParams
+from softwet.physics.surface import gamma, mu
+
+#: Names of the scalar unknowns, in the order of the NumberSpaces.
+NUMBERS = ("theta", "r", "a_i", "b_i", "a_o", "b_o")
+
+
+def surface_tangent(u: Any) -> Any:
+    """r'(X) = (I + grad_s U) e_X on Y = 0: the current surface tangent per reference length."""
+    return (ng.Id(2) + ng.Grad(u).Trace()) * ng.CF((1.0, 0.0))
+
+
+def energy_densities(u: Any, p: Any, params: MacroParams, G: Any) -> tuple[Any, Any, Any]:
+    """Densities of eq:Echi: bulk W(F) with the pressure multiplier, lam gamma_SL(lam), lam gamma_SV(lam).
+
+    W = G/2 (tr F F^T - 2) - p (det F - 1) (plane-strain incompressible neo-Hookean); the surface
+    terms are energies per reference length, lam = |r'| (eq:stretch, eq:rheology).
+    """
+    s = params.surface
+    F = ng.Id(2) + ng.Grad(u)
+    W = G / 2 * (ng.InnerProduct(F, F) - 2) - p * (ng.Det(F) - 1)
+    lam = ng.Norm(surface_tangent(u))
+    e_wet = lam * gamma(lam, s.gamma_SL0, s.gamma_SL1, xp=ng)
+    e_dry = lam * gamma(lam, s.gamma_SV0_value, s.gamma_SV1, xp=ng)
+    return W, e_wet, e_dry
+
+
+def extraction_weight(d: Any, inside: bool, R: float = 1.0) -> Any:
+    """Weight whose integral over the segment next to X = R gives the end value of a linear field."""
+    s = (R - ng.x) if inside else (ng.x - R)
+    return ng.IfPos(s, ng.IfPos(d - s, (4 - 6 * s / d) / d, 0.0), 0.0)
+
+
+@dataclass
+class MacroModel:
+    """Finite-element spaces and the residual form on ``mesh`` (Taylor-Hood of ``order``/order-1).
+
+    ``G``, ``theta0`` (prescribed angle, rad) and the segment sizes next to the contact line are
+    ``ngsolve.Parameter``s, so that a stiffness chain or a refined mesh reuses the forms.
+    """
+
+    mesh: ng.Mesh
+    params: MacroParams
+    order: int = 2
+
+    def __post_init__(self) -> None:
+        prm, s = self.params, self.params.surface
+        self.G = ng.Parameter(prm.G)
+        self.theta0 = ng.Parameter(math.radians(prm.prescribed_angle or 90.0))
+        self.d_in, self.d_out = ng.Parameter(1.0), ng.Parameter(1.0)
+        fixed_x = "bottom|side" + ("" if prm.full_domain else "|axis")
+        V = ng.VectorH1(self.mesh, order=self.order, dirichletx=fixed_x, dirichlety="bottom",
+                        autoupdate=True)
+        Q = ng.H1(self.mesh, order=self.order - 1, autoupdate=True)
+        nums = [ng.NumberSpace(self.mesh, autoupdate=True) for _ in NUMBERS]
+        self.fes = ng.FESpace([V, Q, *nums], autoupdate=True)
+        (u, p, th, r, ai, bi, ao, bo), (v, q, tth, tr, tai, tbi, tao, tbo) = self.fes.TnT()
+        gLV = s.gamma_LV
+        W, e_wet, e_dry = energy_densities(u, p, prm, self.G)
+        rp = surface_tangent(u)
+        point = ng.comp.DifferentialSymbol(ng.BBND)
+        clR = point(definedon=self.mesh.BBoundaries("clR"))
+        a = ng.BilinearForm(self.fes)
+        a += ng.Variation(W * ng.dx)
+        a += ng.Variation(e_wet * ng.ds("wet"))
+        a += ng.Variation(e_dry * ng.ds("dry"))
+        # eq:work: Laplace pressure along the current normal, lam n = (-y', x')
+        a += gLV * ng.sin(th) / r * (-rp[1] * v[0] + rp[0] * v[1]) * ng.ds("wet")
+        a += -gLV * ng.InnerProduct(ng.CF((-ng.cos(th), ng.sin(th))), v) * clR
+        if prm.full_domain:
+            clL = point(definedon=self.mesh.BBoundaries("clL"))
+            a += -gLV * ng.InnerProduct(ng.CF((ng.cos(th), ng.sin(th))), v) * clL
+        a += (r - (ng.x + u[0])) * tr * clR
+        w_i, w_o = extraction_weight(self.d_in, True), extraction_weight(self.d_out, False)
+        ds_wet, ds_dry = ng.ds("wet", bonus_intorder=2), ng.ds("dry", bonus_intorder=2)
+        a += w_i * (rp[0] - ai) * tai * ds_wet + w_i * (rp[1] - bi) * tbi * ds_wet
+        a += w_o * (rp[0] - ao) * tao * ds_dry + w_o * (rp[1] - bo) * tbo * ds_dry
+        if prm.prescribed_angle is None:
+            lam_i, lam_o = ng.sqrt(ai * ai + bi * bi), ng.sqrt(ao * ao + bo * bo)
+            a += (mu(lam_o, s.gamma_SV1) - mu(lam_i, s.gamma_SL1)) * tth * clR   # eq:mueq
+        else:
+            a += (th - self.theta0) * tth * clR
+        self.form = a
+        self._test = v
+
+    # -- bookkeeping ---------------------------------------------------------------------------
+    def number_dofs(self) -> np.ndarray:
+        """Global dof numbers of the six scalar unknowns (NUMBERS order)."""
+        return np.array([self.fes.Range(2 + k).start for k in range(len(NUMBERS))])
+
+    def set_contact_segments(self, d_in: float, d_out: float) -> None:
+        self.d_in.Set(d_in)
+        self.d_out.Set(d_out)
+
+    def homogeneous_state(self, gf: ng.GridFunction) -> None:
+        """The prestretched substrate before the drop: x = lam X, y = Y / lam, p = G / lam^2.
+
+        p makes the flat surface traction free (sigma_yy = G / lam^2 - p = 0); theta starts at
+        Young's angle at the prestretch.
+        """
+        lam = self.params.surface.lam_inf
+        comps = gf.components
+        comps[0].Set(ng.CF(((lam - 1) * ng.x, (1 / lam - 1) * ng.y)))
+        comps[1].Set(self.params.G / lam**2)
+        theta = self.params.prescribed_angle or self.params.theta_Y_inf
+        for k, val in enumerate([math.radians(theta), lam, lam, 0.0, lam, 0.0]):
+            comps[2 + k].vec[0] = val
+
+    def numbers(self, gf: ng.GridFunction) -> dict[str, float]:
+        return {name: float(gf.components[2 + k].vec[0]) for k, name in enumerate(NUMBERS)}
+
+    def energy(self, gf: ng.GridFunction) -> dict[str, float]:
+        """Elastic and surface energy of the state (eq:Echi), for the whole drop."""
+        u, p = gf.components[0], gf.components[1]
+        W, e_wet, e_dry = energy_densities(u, p, self.params, self.params.G)
+        mesh = self.mesh
+        mirror = 1.0 if self.params.full_domain else 2.0
+        el = mirror * ng.Integrate(W, mesh, order=2 * self.order)
+        wet = mirror * ng.Integrate(e_wet, mesh, definedon=mesh.Boundaries("wet"), order=8)
+        dry = mirror * ng.Integrate(e_dry, mesh, definedon=mesh.Boundaries("dry"), order=8)
+        area = mirror * ng.Integrate(ng.Det(ng.Id(2) + ng.Grad(u)), mesh, order=2 * self.order)
+        return {"elastic": el, "surface_SL": wet, "surface_SV": dry, "area": area}
