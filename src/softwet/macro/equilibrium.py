@@ -25,8 +25,13 @@ from softwet.macro.params import MacroParams, NewtonOptions, RefineOptions
 from softwet.macro.refine import indicators, refine, symmetrise
 from softwet.macro.solver import NewtonStats, newton
 
-#: Stiffest state used to start a continuation when Newton fails from the flat substrate.
-ELL_START = 1e-2
+#: Softness at which Newton converges from the flat substrate on any start mesh; a failing
+#: solve from the flat state is continued from here (in log ell_ec, either direction).
+ELL_START = 0.1
+#: eq:mueq needs a stretch jump at the contact line; an element of size d resists it with a
+#: force ~ G d, so with an asymmetric Shuttleworth effect the mu condition has no discrete solution
+#: until G d << gamma_LV. Coarser levels hold theta_L at Young's angle (they only build the mesh).
+MU_RESOLVED = 0.1
 
 
 @dataclass
@@ -43,6 +48,7 @@ class LevelStats:
     ridge_height: float
     lam_SL: float
     lam_SV: float
+    angle: str = "mu"          # how theta_L was fixed: "mu" (eq:mueq), "prescribed" or "held"
 
 
 class MacroSolver:
@@ -70,40 +76,88 @@ class MacroSolver:
         self.ell_ec = ell_ec
         return st
 
-    def solve(self, ell_ec: float) -> int:
-        """Converge at ``ell_ec`` on the current mesh; continuation in log(ell_ec) when needed.
-
-        Returns the Newton iterations spent. Raises ConvergenceError when even the smallest
-        continuation step fails.
-        """
-        self.model.set_contact_segments(*contact_neighbours(self.mesh))
+    def _continue(self, set_value: Callable[[float], None], t0: float, t1: float,
+                  what: str) -> int:
+        """Adaptive steps of t from t0 (converged) to t1, each a Newton solve; returns iterations."""
+        its, t, step, history = 0, t0, (t1 - t0) / 4, []
         backup = self.gf.vec.CreateVector()
-        backup.data = self.gf.vec
-        try:
-            return self._newton(ell_ec).iterations
-        except ConvergenceError as err:
-            first = err
-        self.gf.vec.data = backup
-        its = 0
-        start = self.ell_ec
-        if start is None:                       # flat start: converge a stiff state first
-            start = min(ell_ec, ELL_START)
-            its += self._newton(start).iterations
-        t, step, history = math.log(start), (math.log(ell_ec) - math.log(start)) / 4, []
-        while abs(math.log(ell_ec) - t) > 1e-14:
-            t_new = t + step if abs(step) < abs(math.log(ell_ec) - t) else math.log(ell_ec)
+        while abs(t1 - t) > 1e-14 * max(1.0, abs(t1)):
+            t_new = t + step if abs(step) < abs(t1 - t) else t1
             backup.data = self.gf.vec
             try:
-                its += self._newton(math.exp(t_new)).iterations
+                set_value(t_new)
+                its += self._newton(self.ell_ec_target).iterations
                 t, step = t_new, step * 1.5
             except ConvergenceError as err:
                 history += err.history
                 self.gf.vec.data = backup
                 step /= 2
-                if abs(step) < 1e-3:
-                    raise ConvergenceError(f"continuation to ell_ec = {ell_ec:.4g} stalled at "
-                                           f"{math.exp(t):.4g} ({first})", history) from err
+                if abs(step) < 1e-4 * max(1.0, abs(t1 - t0)):
+                    set_value(t)
+                    raise ConvergenceError(f"continuation in {what} stalled at {t:.6g} on the "
+                                           f"way to {t1:.6g}", history) from err
         return its
+
+    def solve(self, ell_ec: float) -> int:
+        """Converge at ``ell_ec`` on the current mesh; returns the Newton iterations spent.
+
+        Newton from the current state first. If it fails: continuation in log(ell_ec) from the
+        last converged softness; from the flat substrate (or if that fails too), a homotopy
+        that starts at ELL_START with the symmetric Shuttleworth effect (stretch continuous),
+        ramps gamma_SV^1 to its value and then ell_ec to the target. Raises ConvergenceError
+        when even the smallest step fails.
+        """
+        self.model.set_contact_segments(*contact_neighbours(self.mesh))
+        s = self.params.surface
+        backup = self.gf.vec.CreateVector()
+        backup.data = self.gf.vec
+        self.ell_ec_target = ell_ec
+        try:
+            return self._newton(ell_ec).iterations
+        except ConvergenceError as err:
+            first = err
+        G = self.model.G
+
+        def set_ell(t: float) -> None:
+            self.ell_ec_target = math.exp(t)
+
+        if self.ell_ec is not None and self.ell_ec != ell_ec:
+            self.gf.vec.data = backup
+            try:
+                return self._continue(set_ell, math.log(self.ell_ec), math.log(ell_ec),
+                                      "log ell_ec")
+            except ConvergenceError:
+                pass
+        # homotopy from the flat substrate
+        G.Set(s.gamma_LV / ELL_START)
+        self.model.homogeneous_state(self.gf)
+        self.model.gamma_SV1.Set(s.gamma_SL1)
+        self.ell_ec_target = ELL_START
+        try:
+            its = self._newton(ELL_START).iterations
+            its += self._continue(self.model.gamma_SV1.Set, s.gamma_SL1, s.gamma_SV1, "gamma_SV1")
+            if ell_ec != ELL_START:
+                its += self._continue(set_ell, math.log(ELL_START), math.log(ell_ec), "log ell_ec")
+        except ConvergenceError as err:
+            self.model.gamma_SV1.Set(s.gamma_SV1)
+            raise ConvergenceError(f"no equilibrium at ell_ec = {ell_ec:.4g}: Newton failed "
+                                   f"({first}) and the homotopy failed ({err})",
+                                   first.history + err.history) from err
+        return its
+
+    def choose_angle_mode(self, ell_ec: float, last: bool = True) -> str:
+        """Switch eq:mueq on where the mesh can carry the stretch jump (see MU_RESOLVED)."""
+        s = self.params.surface
+        if self.params.prescribed_angle is not None:
+            return "prescribed"
+        d = max(contact_neighbours(self.mesh))
+        resolved = s.gamma_SV1 == s.gamma_SL1 or s.gamma_LV / ell_ec * d <= MU_RESOLVED * s.gamma_LV
+        if resolved or last:
+            self.model.mu_active.Set(1.0)
+            return "mu"
+        self.model.mu_active.Set(0.0)
+        self.model.theta0.Set(math.radians(self.params.theta_Y_inf))
+        return "held"
 
     def refine(self) -> int:
         """One adaptive level: indicators on the enriched space, mark, bisect, prolongate."""
@@ -117,11 +171,12 @@ class MacroSolver:
             if level:
                 self.refine()
             t0 = time.perf_counter()
+            angle = self.choose_angle_mode(ell_ec, last=level == self.refine_opts.levels)
             its = self.solve(ell_ec)
             q = self.contact_quantities()
             st = LevelStats(level, self.mesh.ne, self.model.fes.ndof, min_element_size(self.mesh),
                             its, time.perf_counter() - t0, q["theta_L_deg"], q["ridge_height"],
-                            q["lam_SL"], q["lam_SV"])
+                            q["lam_SL"], q["lam_SV"], angle)
             self.levels.append(st)
             if on_level:
                 on_level(st)
@@ -161,6 +216,23 @@ class MacroSolver:
         return {"X": Xs, "x": Xs + U[:, 0], "xi": U[:, 1], "u_rel": U[:, 0] - (lam_inf - 1) * Xs,
                 "lam": lam}
 
+    def grid_lines(self, half: float = 0.3, n_lines: int = 13, n_samples: int = 201
+                   ) -> dict[str, np.ndarray]:
+        """Deformed images of the reference grid lines in [R-half, R+half] x [-2 half, 0].
+
+        Lines X = const and Y = const of the reference state, mapped by x = X + U(X): the view of
+        fig:tangential (top row). Returns arrays of shape (2 n_lines, n_samples) for x and y.
+        """
+        X0, X1, Y0 = 1.0 - half, 1.0 + half, -2 * half
+        s = np.linspace(0.0, 1.0, n_samples)
+        lines = [(np.full_like(s, X), Y0 + (0 - Y0) * s) for X in np.linspace(X0, X1, n_lines)]
+        lines += [(X0 + (X1 - X0) * s, np.full_like(s, Y)) for Y in np.linspace(Y0, 0, n_lines)]
+        XX = np.array([ln[0] for ln in lines])
+        YY = np.array([ln[1] for ln in lines])
+        U = np.asarray(self.gf.components[0](self.mesh(XX.ravel(), YY.ravel()))).reshape(
+            *XX.shape, 2)
+        return {"grid_X": XX, "grid_Y": YY, "grid_x": XX + U[..., 0], "grid_y": YY + U[..., 1]}
+
     def result(self, seconds: float) -> MacroEquilibrium:
         q = self.contact_quantities()
         e = self.model.energy(self.gf)
@@ -178,7 +250,7 @@ class MacroSolver:
             params=prm, refine_opts=self.refine_opts, ell_ec=float(self.ell_ec), **q,
             energy=e["elastic"] + e["surface_SL"] + e["surface_SV"], energy_parts=e,
             substrate_area=e["area"], substrate_area_change=(e["area"] - ref_area) / ref_area,
-            levels=list(self.levels), profiles=prof, elements=self.mesh.ne,
+            levels=list(self.levels), profiles=prof, grid=self.grid_lines(), elements=self.mesh.ne,
             dofs=self.model.fes.ndof, h_min=min_element_size(self.mesh), seconds=seconds,
             warnings=warn, _solver=self)
 
@@ -209,6 +281,7 @@ class MacroEquilibrium:
     substrate_area_change: float
     levels: list[LevelStats]
     profiles: dict[str, np.ndarray]
+    grid: dict[str, np.ndarray]
     elements: int
     dofs: int
     h_min: float
@@ -251,6 +324,8 @@ class MacroEquilibrium:
                   "ridge_height", "lam_SL", "lam_SV"):
             ds[f"level_{f}"] = ("level", np.array([getattr(s, f) for s in self.levels]))
         ds = ds.assign_coords(level=np.arange(len(self.levels)))
+        for k, v in self.grid.items():
+            ds[k] = (("grid_line", "grid_sample"), v)
         scal = {k: v for k, v in self.summary().items()
                 if isinstance(v, (int, float)) and not isinstance(v, bool)}
         ds.attrs.update(netcdf_attrs({**scal, **self.params.flat(), "model": "neo-Hookean"}))
@@ -333,12 +408,14 @@ def chain(params: MacroParams | None = None, ell_ec_values: Sequence[float] | No
             solver.run_levels(ell)
         else:
             solver.levels = []
+            angle = solver.choose_angle_mode(ell)
             its = solver.solve(ell)
             q = solver.contact_quantities()
             solver.levels.append(LevelStats(ro.levels, solver.mesh.ne, solver.model.fes.ndof,
                                             min_element_size(solver.mesh), its,
                                             time.perf_counter() - t0, q["theta_L_deg"],
-                                            q["ridge_height"], q["lam_SL"], q["lam_SV"]))
+                                            q["ridge_height"], q["lam_SL"], q["lam_SV"],
+                                            angle))
         solver.params = solver.params.with_(ell_ec=ell)
         res = solver.result(time.perf_counter() - t0)
         res._solver = None                    # the state moves on; keep the result detached

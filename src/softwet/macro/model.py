@@ -35,7 +35,8 @@ def surface_tangent(u: Any) -> Any:
     return (ng.Id(2) + ng.Grad(u).Trace()) * ng.CF((1.0, 0.0))
 
 
-def energy_densities(u: Any, p: Any, params: MacroParams, G: Any) -> tuple[Any, Any, Any]:
+def energy_densities(u: Any, p: Any, params: MacroParams, G: Any,
+                     gamma_SV1: Any = None) -> tuple[Any, Any, Any]:
     """Densities of eq:Echi: bulk W(F) with the pressure multiplier, lam gamma_SL(lam), lam gamma_SV(lam).
 
     W = G/2 (tr F F^T - 2) - p (det F - 1) (plane-strain incompressible neo-Hookean); the surface
@@ -46,7 +47,8 @@ def energy_densities(u: Any, p: Any, params: MacroParams, G: Any) -> tuple[Any, 
     W = G / 2 * (ng.InnerProduct(F, F) - 2) - p * (ng.Det(F) - 1)
     lam = ng.Norm(surface_tangent(u))
     e_wet = lam * gamma(lam, s.gamma_SL0, s.gamma_SL1, xp=ng)
-    e_dry = lam * gamma(lam, s.gamma_SV0_value, s.gamma_SV1, xp=ng)
+    g1 = s.gamma_SV1 if gamma_SV1 is None else gamma_SV1
+    e_dry = lam * gamma(lam, s.gamma_SV0_value, g1, xp=ng)
     return W, e_wet, e_dry
 
 
@@ -71,17 +73,21 @@ class MacroModel:
     def __post_init__(self) -> None:
         prm, s = self.params, self.params.surface
         self.G = ng.Parameter(prm.G)
+        self.gamma_SV1 = ng.Parameter(s.gamma_SV1)      # a homotopy parameter when starting
         self.theta0 = ng.Parameter(math.radians(prm.prescribed_angle or 90.0))
         self.d_in, self.d_out = ng.Parameter(1.0), ng.Parameter(1.0)
+        self.mu_active = ng.Parameter(0.0 if prm.prescribed_angle is not None else 1.0)
         fixed_x = "bottom|side" + ("" if prm.full_domain else "|axis")
         V = ng.VectorH1(self.mesh, order=self.order, dirichletx=fixed_x, dirichlety="bottom",
                         autoupdate=True)
         Q = ng.H1(self.mesh, order=self.order - 1, autoupdate=True)
-        nums = [ng.NumberSpace(self.mesh, autoupdate=True) for _ in NUMBERS]
+        # on the surface only: volume elements then do not carry the six scalars
+        nums = [ng.NumberSpace(self.mesh, definedon=self.mesh.Boundaries("wet|dry"), autoupdate=True)
+                for _ in NUMBERS]
         self.fes = ng.FESpace([V, Q, *nums], autoupdate=True)
         (u, p, th, r, ai, bi, ao, bo), (v, q, tth, tr, tai, tbi, tao, tbo) = self.fes.TnT()
         gLV = s.gamma_LV
-        W, e_wet, e_dry = energy_densities(u, p, prm, self.G)
+        W, e_wet, e_dry = energy_densities(u, p, prm, self.G, self.gamma_SV1)
         rp = surface_tangent(u)
         point = ng.comp.DifferentialSymbol(ng.BBND)
         clR = point(definedon=self.mesh.BBoundaries("clR"))
@@ -100,11 +106,11 @@ class MacroModel:
         ds_wet, ds_dry = ng.ds("wet", bonus_intorder=2), ng.ds("dry", bonus_intorder=2)
         a += w_i * (rp[0] - ai) * tai * ds_wet + w_i * (rp[1] - bi) * tbi * ds_wet
         a += w_o * (rp[0] - ao) * tao * ds_dry + w_o * (rp[1] - bo) * tbo * ds_dry
-        if prm.prescribed_angle is None:
-            lam_i, lam_o = ng.sqrt(ai * ai + bi * bi), ng.sqrt(ao * ao + bo * bo)
-            a += (mu(lam_o, s.gamma_SV1) - mu(lam_i, s.gamma_SL1)) * tth * clR   # eq:mueq
-        else:
-            a += (th - self.theta0) * tth * clR
+        # theta row: eq:mueq, or theta = theta0 (prescribed, or held on meshes too coarse for it)
+        lam_i, lam_o = ng.sqrt(ai * ai + bi * bi), ng.sqrt(ao * ao + bo * bo)
+        m = self.mu_active
+        a += (m * (mu(lam_o, self.gamma_SV1) - mu(lam_i, s.gamma_SL1))
+              + (1 - m) * (th - self.theta0)) * tth * clR
         self.form = a
         self._test = v
 
@@ -126,7 +132,7 @@ class MacroModel:
         lam = self.params.surface.lam_inf
         comps = gf.components
         comps[0].Set(ng.CF(((lam - 1) * ng.x, (1 / lam - 1) * ng.y)))
-        comps[1].Set(self.params.G / lam**2)
+        comps[1].Set(self.G.Get() / lam**2)
         theta = self.params.prescribed_angle or self.params.theta_Y_inf
         for k, val in enumerate([math.radians(theta), lam, lam, 0.0, lam, 0.0]):
             comps[2 + k].vec[0] = val

@@ -87,7 +87,7 @@ class RefineOptions:
     """
 
     levels: int = 13
-    fraction: float = 0.05
+    fraction: float = 0.15
     nx: int = 48
     min_element: float | None = None
 

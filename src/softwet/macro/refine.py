@@ -21,6 +21,8 @@ def indicators(model: MacroModel, enriched: MacroModel, gf: ng.GridFunction,
                gf3: ng.GridFunction) -> np.ndarray:
     """Squared residual of ``gf`` in the enriched space, summed over each element's dofs."""
     enriched.G.Set(model.G.Get())
+    enriched.gamma_SV1.Set(model.gamma_SV1.Get())
+    enriched.mu_active.Set(model.mu_active.Get())
     enriched.theta0.Set(model.theta0.Get())
     enriched.set_contact_segments(model.d_in.Get(), model.d_out.Get())
     for k in range(2):

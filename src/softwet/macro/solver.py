@@ -57,10 +57,12 @@ class BorderedSolver:
             B = _numpy(col).copy()
             self.D[:, j] = B[nums]
             B[~self.bulk] = 0.0
-            _numpy(tmp)[:] = B
-            x = mat.CreateColVector()
-            x.data = self.Kinv * tmp
-            self.KinvB.append(_numpy(x).copy())
+            if np.any(B):               # the tangent unknowns do not enter the bulk rows
+                _numpy(tmp)[:] = B
+                x = mat.CreateColVector()
+                x.data = self.Kinv * tmp
+                B = _numpy(x).copy()
+            self.KinvB.append(B)
             col.data = mat.T * e
             row = _numpy(col).copy()
             row[~self.bulk] = 0.0

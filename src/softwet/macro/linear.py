@@ -1,0 +1,266 @@
+r"""Exact linear-elastic surface displacement of a finite incompressible layer under a 2D drop.
+
+This is an *independent test oracle* for the finite-strain macro model: in the small-load limit the
+neo-Hookean solution must reduce to the Fourier-series solution below, which shares no code with it.
+
+Problem. A layer :math:`X\in[-W/2,W/2]`, :math:`Y\in[-H,0]` of an incompressible linear solid with shear
+modulus :math:`G` obeys :math:`G\nabla^2\mathbf U-\nabla P=0`, :math:`\nabla\cdot\mathbf U=0`, with
+:math:`\sigma=-P\,I+G(\nabla\mathbf U+\nabla\mathbf U^T)`. The bottom is clamped (:math:`\mathbf U=0` at
+:math:`Y=-H`); the sides slide (:math:`U_x=0`, :math:`\sigma_{xy}=0` at :math:`X=\pm W/2`), i.e. the
+layer is one cell of an even periodic array, so :math:`U_y` is a cosine and :math:`U_x` a sine series
+in :math:`X` with :math:`k_n=2\pi n/W`.
+
+One mode. With the stream function :math:`\psi=\sin(kX)\,\phi(Y)`, :math:`U_x=\psi_Y`,
+:math:`U_y=-\psi_X` (incompressible by construction), the curl of the momentum balance gives
+:math:`\nabla^4\psi=0`, so :math:`\phi=(A+BY)\cosh kY+(C+DY)\sinh kY`. The :math:`x`-momentum balance
+gives :math:`P=-G\cos(kX)(\phi'''-k^2\phi')/k`, hence
+:math:`\sigma_{yy}=G\cos(kX)[(\phi'''-k^2\phi')/k-2k\phi']` and
+:math:`\sigma_{xy}=G\sin(kX)(\phi''+k^2\phi)`. The surface displacement is
+:math:`\xi(X)=U_y(X,0)=\sum_n\xi_n\cos k_nX` with :math:`\xi_n=-k\phi(0)`. Four conditions fix the
+mode: :math:`\phi(-H)=\phi'(-H)=0` (clamped), :math:`\phi''(0)+k^2\phi(0)=0` (no surface shear) and the
+normal balance of a surface element with constant tension :math:`\gamma_s` under the upward load
+:math:`f` (force per length), :math:`\sigma_{yy}=f+\gamma_s\xi''`, i.e. per mode
+
+.. math:: G[(\phi'''-k^2\phi')/k-2k\phi'](0)=f_n-\gamma_s k^2\xi_n .
+
+The 4x4 system is solved numerically for every mode (``np.linalg.solve``, vectorised). Because
+:math:`\cosh kH` overflows for :math:`kH>710` and the cosh/sinh basis cancels catastrophically long
+before, two bounded bases are used (both span the same solution space; only the round-off differs):
+
+* :math:`kH\ge 1`: :math:`e^{kY},\ kY e^{kY},\ e^{-k(Y+H)},\ k(Y+H)e^{-k(Y+H)}` -- all :math:`\le 1`
+  on the layer, condition number ~5 for every :math:`kH`, so :math:`k` up to 1e5 and beyond is exact
+  (the last two simply underflow to 0: the half-space limit).
+* :math:`kH<1`: the fundamental solutions :math:`F_i(s)`, :math:`s=k(Y+H)`, with
+  :math:`F_i^{(j)}(0)=\delta_{ij}`, summed as Taylor series. The clamped rows are then unit rows (a0=a1=0
+  exactly), and the surface values :math:`F_2\approx s^2/2`, :math:`F_3\approx s^3/6` carry no
+  cancellation, so the thin-layer compliance :math:`\propto(kH)^3` keeps full relative accuracy (the
+  exponential basis loses ~1e-7 at :math:`kH=10^{-3}`, ~1e-5 at 1e-4).
+
+Known limits the tests check: half-space :math:`\xi_n/f_n=1/(2Gk+\gamma_s k^2)`; thin layer
+:math:`\xi_n/f_n\to H^3k^2/(3G)` (lubrication: Poiseuille-like flux with clamped bottom, free-slip top);
+in general (Style et al.'s incompressible-layer kernel)
+:math:`\xi_n/f_n=1/(1/c_0+\gamma_s k^2)`, :math:`c_0=(\sinh 2kH-2kH)/(2Gk[\cosh 2kH+1+2(kH)^2])`.
+
+Drop load. Contact lines at :math:`X=\pm R` pull up with :math:`\gamma_{LV}\sin\theta` each; the Laplace
+pressure :math:`\Delta P=\gamma_{LV}\sin\theta/R` pushes down on :math:`|X|<R`, so the net force is zero
+and :math:`f_n=(2/W)[2\gamma_{LV}\sin\theta\cos k_nR-2\Delta P\sin(k_nR)/k_n]`. The :math:`n=0` mode is a
+uniform pressure that an incompressible, laterally confined layer carries with no displacement; a nonzero
+net force would signal an inconsistent load, so it raises ``ValueError``. The horizontal contact-line
+force :math:`\gamma_{LV}\cos\theta` is ignored (no tangential load is modelled or returned): the oracle
+is exact only for :math:`\theta=90^\circ`.
+
+Convergence. :math:`\xi_n\sim f_n/(2Gk_n)` for :math:`\gamma_s=0`: the series diverges logarithmically at
+:math:`X=\pm R` (the 2D point-force displacement :math:`-F\ln|X\mp R|/(2\pi G)` -- physics, not a bug;
+each doubling of ``n_modes`` adds :math:`\gamma_{LV}\sin\theta\ln 2/(2\pi G)` there). With
+:math:`\gamma_s>0`, :math:`\xi_n\sim f_n/(\gamma_s k_n^2)` and the series converges uniformly like
+:math:`1/N`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from softwet.errors import ParameterError
+
+__all__ = ["LinearLayer", "drop_surface_displacement", "cosine_load_coefficients"]
+
+_KH_SWITCH = 1.0  # below: Taylor-series fundamental basis; above: bounded exponentials
+_N_TAYLOR = 32  # s <= 1: the truncated terms are < 1 / 32! ~ 4e-36
+_CLAMP_ROW_SCALE = 10.0  # makes the clamped rows the LU pivots, so a0 = a1 = 0 exactly (kH < 1)
+_CHUNK = 2_000_000  # entries of the cos(k X) block summed at once (16 MB)
+
+
+def _taylor_table(n_terms: int) -> np.ndarray:
+    """d^m F_i / ds^m at s = 0, m < n_terms + 3, from F'''' = 2 F'' - F; row i is F_i."""
+    d = np.zeros((4, n_terms + 4))
+    d[:, :4] = np.eye(4)
+    for m in range(n_terms):
+        d[:, m + 4] = 2.0 * d[:, m + 2] - d[:, m]
+    return d
+
+
+_TAYLOR = _taylor_table(_N_TAYLOR)
+_INV_FACT = np.array([1.0 / math.factorial(m) for m in range(_N_TAYLOR)])
+
+
+def _fundamental(s: np.ndarray, order: int) -> np.ndarray:
+    """d^order F_i/ds^order at s (shape (..., 4)); exact for 0 <= s <= 1 without cancellation."""
+    powers = s[..., None] ** np.arange(_N_TAYLOR) * _INV_FACT  # (..., m)
+    return powers @ _TAYLOR[:, order : order + _N_TAYLOR].T
+
+
+def _exponential(eta: np.ndarray, h: np.ndarray, order: int) -> np.ndarray:
+    """d^order/deta^order of e^eta, eta e^eta, e^-s, s e^-s (s = eta + h); all bounded on the layer."""
+    s = eta + h
+    e_up, e_dn, sign = np.exp(eta), np.exp(-s), (-1.0) ** order
+    return np.stack([e_up, (eta + order) * e_up, sign * e_dn, sign * (s - order) * e_dn], axis=-1)
+
+
+def _basis(kY: np.ndarray, h: np.ndarray, order: int) -> np.ndarray:
+    """Dimensionless basis derivatives (d/d(kY))^order at kY for layers of thickness h = kH."""
+    kY, h = np.broadcast_arrays(np.asarray(kY, float), np.asarray(h, float))
+    out = np.empty(kY.shape + (4,))
+    thin = h < _KH_SWITCH
+    out[thin] = _fundamental(kY[thin] + h[thin], order)
+    out[~thin] = _exponential(kY[~thin], h[~thin], order)
+    return out
+
+
+def cosine_load_coefficients(
+    k: np.ndarray, width: float, R: float, point_force: float, pressure: float
+) -> np.ndarray:
+    """Cosine coefficients of two upward point forces at +-R and a downward pressure on |X| < R.
+
+    Raises ``ValueError`` if the net force 2 F - 2 R P is not zero (relative 1e-12): the n = 0 mode
+    would be absorbed by a uniform pressure without displacement, hiding an unbalanced load.
+    """
+    net, scale = 2.0 * point_force - 2.0 * R * pressure, 2.0 * abs(point_force) + 2.0 * R * abs(pressure)
+    if abs(net) > 1e-12 * scale:
+        raise ValueError(f"net vertical load {net!r} is not zero (relative 1e-12 of {scale!r})")
+    k = np.asarray(k, float)
+    return (2.0 / width) * (2.0 * point_force * np.cos(k * R) - 2.0 * pressure * np.sin(k * R) / k)
+
+
+def _positive(name: str, value: float, strict: bool = True) -> float:
+    """Finite positive (or non-negative) float, else a ParameterError naming the parameter."""
+    ok = isinstance(value, (int, float, np.floating, np.integer)) and math.isfinite(value)
+    if not ok or (value <= 0 if strict else value < 0):
+        raise ParameterError(name, value, "a finite number " + ("> 0" if strict else ">= 0"))
+    return float(value)
+
+
+@dataclass(frozen=True)
+class LinearLayer:
+    """Incompressible linear-elastic layer, clamped below, sliding sides, surface tension gamma_s."""
+
+    G: float
+    width: float
+    depth: float
+    gamma_s: float = 0.0
+
+    def __post_init__(self) -> None:
+        """Reject unphysical layers up front so every method can trust its fields."""
+        _positive("G", self.G)
+        _positive("width", self.width)
+        _positive("depth", self.depth)
+        _positive("gamma_s", self.gamma_s, strict=False)
+
+    # -- one Fourier mode -----------------------------------------------------------------------------
+    def _solve(self, k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Dimensionless coefficients a (phi = f/(G k^2) sum a_i b_i(kY)) and surface basis values.
+
+        Returns ``a`` (n, 4) for f_n = 1 and ``top`` (4 orders, n, 4) = d^j b_i/d(kY)^j at Y = 0.
+        """
+        k = np.asarray(k, float).ravel()
+        if k.size == 0 or not np.all(np.isfinite(k) & (k > 0)):
+            raise ParameterError("k", k, "finite wavenumbers > 0")
+        h = k * self.depth
+        g = self.gamma_s * k / self.G  # elastocapillary number of the mode
+        bot = [_basis(-h, h, j) for j in (0, 1)]
+        top = np.stack([_basis(np.zeros_like(h), h, j) for j in range(4)])
+        M = np.empty((k.size, 4, 4))
+        M[:, 0] = _CLAMP_ROW_SCALE * bot[0]  # phi(-H) = 0
+        M[:, 1] = _CLAMP_ROW_SCALE * bot[1]  # phi'(-H) = 0
+        M[:, 2] = top[2] + top[0]  # phi''(0) + k^2 phi(0) = 0: no surface shear
+        # G[(phi''' - k^2 phi')/k - 2 k phi'] - gamma_s k^3 phi = f, divided by G k^2 (1 + g)
+        M[:, 3] = (top[3] - 3.0 * top[1] - g[:, None] * top[0]) / (1.0 + g[:, None])
+        rhs = np.zeros((k.size, 4, 1))
+        rhs[:, 3, 0] = 1.0 / (1.0 + g)
+        return np.linalg.solve(M, rhs)[..., 0], top
+
+    def mode_response(self, k: npt.ArrayLike) -> np.ndarray:
+        """xi_n / f_n for wavenumbers k > 0 (the surface compliance of each mode; > 0: up is up)."""
+        shape = np.shape(k)
+        a, top = self._solve(np.asarray(k, float))
+        kk = np.asarray(k, float).ravel()
+        return (-np.einsum("ni,ni->n", a, top[0]) / (self.G * kk)).reshape(shape)
+
+    def mode_phi(self, k: float, Y: npt.ArrayLike, f_n: float = 1.0) -> np.ndarray:
+        """phi, phi', phi'', phi''' (axis 0) of the solved mode k at depths Y, to check the BCs."""
+        Y = np.asarray(Y, float)
+        a, _ = self._solve(np.array([k], float))
+        h = np.full(Y.shape, float(k) * self.depth)
+        scale = f_n / (self.G * float(k) ** 2)
+        return np.stack([scale * float(k) ** j * (_basis(k * Y, h, j) @ a[0]) for j in range(4)])
+
+    def mode_coefficients(
+        self, k: npt.ArrayLike, f_n: float = 1.0
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(A, B, C, D) of phi = (A + B Y) cosh kY + (C + D Y) sinh kY, from the surface Cauchy data.
+
+        At Y = 0: phi = A, phi' = B + k C, phi'' = k^2 A + 2 k D, phi''' = 3 k^2 B + k^3 C. The
+        coefficients are finite for every k; evaluating them at depth overflows only for kH > 710.
+        """
+        shape = np.shape(k)
+        kk = np.asarray(k, float).ravel()
+        a, top = self._solve(kk)
+        p0, p1, p2, p3 = (f_n / (self.G * kk**2) * kk**j * np.einsum("ni,ni->n", a, top[j])
+                          for j in range(4))
+        A = p0
+        B = (p3 - kk**2 * p1) / (2.0 * kk**2)
+        C = (p1 - B) / kk
+        D = (p2 - kk**2 * A) / (2.0 * kk)
+        return tuple(x.reshape(shape) for x in (A, B, C, D))  # type: ignore[return-value]
+
+    # -- the drop ---------------------------------------------------------------------------------------
+    def _check_drop(self, R: float, gamma_LV: float, theta_deg: float, n_modes: int) -> None:
+        """Validate the drop parameters against this layer."""
+        R = _positive("R", R)
+        if R >= self.width / 2:
+            raise ParameterError("R", R, f"0 < R < width/2 = {self.width / 2!r}", "contact lines inside")
+        _positive("gamma_LV", gamma_LV, strict=False)
+        if not (isinstance(theta_deg, (int, float, np.number)) and 0.0 <= theta_deg <= 180.0):
+            raise ParameterError("theta_deg", theta_deg, "0 <= theta_deg <= 180")
+        if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)) or n_modes < 1:
+            raise ParameterError("n_modes", n_modes, "an integer >= 1")
+
+    def drop_coefficients(
+        self, R: float, gamma_LV: float = 1.0, theta_deg: float = 90.0, n_modes: int = 20000
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(k_n, f_n) for n = 1..n_modes: the cosine coefficients of the vertical drop load."""
+        self._check_drop(R, gamma_LV, theta_deg, n_modes)
+        k = 2.0 * np.pi * np.arange(1, n_modes + 1) / self.width
+        force = gamma_LV * math.sin(math.radians(theta_deg))
+        return k, cosine_load_coefficients(k, self.width, R, force, force / R)
+
+    def surface_displacement(
+        self,
+        X: npt.ArrayLike,
+        R: float,
+        gamma_LV: float = 1.0,
+        theta_deg: float = 90.0,
+        n_modes: int = 20000,
+    ) -> np.ndarray:
+        """xi(X) = sum_n xi_n cos(k_n X) for the drop load (X in [-W/2, W/2], shape kept)."""
+        X = np.asarray(X, float)
+        if not np.all(np.isfinite(X)) or np.any(np.abs(X) > self.width / 2 * (1 + 1e-12)):
+            raise ParameterError("X", X, f"finite values in [-W/2, W/2] = +-{self.width / 2!r}")
+        k, f = self.drop_coefficients(R, gamma_LV, theta_deg, n_modes)
+        xi_n = self.mode_response(k) * f
+        flat = X.ravel()
+        out = np.empty(flat.size)
+        step = max(1, _CHUNK // k.size)
+        for i in range(0, flat.size, step):
+            out[i : i + step] = np.cos(np.outer(flat[i : i + step], k)) @ xi_n
+        return out.reshape(X.shape)
+
+
+def drop_surface_displacement(
+    X: npt.ArrayLike,
+    *,
+    G: float,
+    width: float,
+    depth: float,
+    R: float,
+    gamma_s: float,
+    gamma_LV: float = 1.0,
+    theta_deg: float = 90.0,
+    n_modes: int = 20000,
+) -> np.ndarray:
+    """Convenience wrapper: the linear surface displacement xi(X) of a layer under a 2D drop."""
+    layer = LinearLayer(G=G, width=width, depth=depth, gamma_s=gamma_s)
+    return layer.surface_displacement(X, R, gamma_LV=gamma_LV, theta_deg=theta_deg, n_modes=n_modes)
