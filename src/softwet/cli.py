@@ -1,5 +1,5 @@
-"""Command line: ``softwet meso equilibrium|branch|evolve``, ``softwet plot kymograph|dissipation``
-and ``softwet run``.
+"""Command line: ``softwet meso equilibrium|branch|evolve``, ``softwet macro equilibrium|chain``,
+``softwet plot kymograph|dissipation`` and ``softwet run``.
 
 Every command taking physical options accepts an optional TOML file (softwet.io.config) whose
 keys are defaults for its options; options given on the command line win. User errors print
@@ -411,6 +411,222 @@ def evolve_cmd(out: Path, t_end: float | None, snapshots: int, times: list[float
         click.echo(f"  {label:<32} {v if isinstance(v, str | int) else format(v, '.6g')}")
     if a.get("stopped"):
         click.echo(f"  {'stopped':<32} {a['stopped']}")
+
+
+# -- macro: the neo-Hookean model -----------------------------------------------------------------
+MACRO_SURFACE = ("theta_y0", "gamma_lv", "gamma_sl0", "gamma_sl1", "gamma_sv1", "lam_inf")
+# option (= field name) -> (dataclass in softwet.macro.params holding its default, type, help)
+MACRO_ELL = {"ell_ec": ("MacroParams", float, "elastocapillary length gamma_LV / G [R]")}
+MACRO_GEOMETRY = {
+    "width": ("MacroParams", float, "width of the reference substrate [R]; the contact lines "
+              "sit at X = +-R"),
+    "depth": ("MacroParams", float, "depth of the reference substrate [R]"),
+}
+MACRO_REFINE = {
+    "levels": ("RefineOptions", int, "adaptive refinement levels after the start mesh (each "
+               "halves the smallest elements)"),
+    "fraction": ("RefineOptions", float, "refine the elements whose indicator exceeds FRACTION "
+                 "times the largest"),
+    "ell_resolution": ("RefineOptions", float, "add levels (up to --max-levels) until the "
+                       "contact-line elements are ell_ec / ELL_RESOLUTION (0: exactly --levels)"),
+    "max_levels": ("RefineOptions", int, "most levels the ell_ec resolution may add"),
+}
+MACRO_NEWTON = {"tol": ("NewtonOptions", float, "Newton tolerance on the residual"),
+                "max_iter": ("NewtonOptions", int, "Newton iterations per solve")}
+
+
+def _library_default(cls: str, name: str) -> Callable[[], Any]:
+    """The default of a softwet.macro.params field, read when needed: that import loads ngsolve,
+    which the other commands (and `softwet --help`) should not wait for."""
+
+    def default() -> Any:
+        from softwet.macro import params
+
+        return getattr(getattr(params, cls)(), name)
+
+    return default
+
+
+class _LibraryDefaultOption(click.Option):
+    """An option with a lazy library default that --help shows as a value, not '(dynamic)'."""
+
+    def get_default(self, ctx: click.Context, call: bool = True) -> Any:
+        return super().get_default(ctx, call=True)
+
+
+def _macro_option(name: str, cls: str, kind: type, help: str) -> Callable:
+    return click.option("--" + name.replace("_", "-"), name, cls=_LibraryDefaultOption, type=kind,
+                        default=_library_default(cls, name), show_default=True, help=help)
+
+
+#: printed by the human-readable macro summary
+MACRO_TABLE = (("theta_L_deg", "liquid angle theta_L [deg]"),
+               ("theta_Y_inf", "Young's angle at lam_inf [deg]"),
+               ("r", "contact line r [R]"), ("ell_ec_over_r", "softness ell_ec / r"),
+               ("ridge_height", "ridge height [R]"), ("lam_SL", "stretch lam_SL (wet side)"),
+               ("lam_SV", "stretch lam_SV (dry side)"), ("mu_SL", "mu_SL"), ("mu_SV", "mu_SV"),
+               ("neumann_residual", "Neumann residual / gamma_LV"),
+               ("substrate_area_change", "relative substrate area change"))
+_BAR = "{desc}: {n_fmt}/{total_fmt}|{bar}| {elapsed}{postfix}"
+
+
+def macro_options(with_ell_ec: bool) -> Callable[[Callable], Callable]:
+    """CONFIG argument plus the surface, geometry, refinement and Newton options of `macro`."""
+    config = click.argument("config", required=False, is_eager=True, callback=_load_config,
+                            expose_value=False,
+                            type=click.Path(exists=True, dir_okay=False, path_type=Path))
+    opts = [config] + [_option(k, PHYSICAL[k][1], PHYSICAL[k][2]) for k in MACRO_SURFACE]
+    if with_ell_ec:
+        opts += [_macro_option(k, *v) for k, v in MACRO_ELL.items()]
+    opts += [_macro_option(k, *v) for k, v in MACRO_GEOMETRY.items()]
+    opts += [click.option("--full-domain", is_flag=True, help="solve on the whole substrate "
+                          "(default: half domain, mirror symmetry)"),
+             _option("prescribed_angle", None, "fix the liquid angle [deg] instead of "
+                     "mu_SV = mu_SL (eq:mueq); needed with constant surface energies")]
+    opts += [_macro_option(k, *v) for k, v in MACRO_REFINE.items()]
+    opts += [_option("min_element", None, "element size [R] the levels must reach (too few "
+                     "levels is an error)")]
+    opts += [_macro_option(k, *v) for k, v in MACRO_NEWTON.items()]
+    return lambda f: _apply(f, opts)
+
+
+def macro_setup(kw: dict[str, Any]) -> dict[str, Any]:
+    """Pop the macro options from ``kw``: params, refine_opts and newton_opts keywords."""
+    from softwet.macro import MacroParams, NewtonOptions, RefineOptions
+
+    changes = {PHYSICAL[k][0]: kw.pop(k) for k in MACRO_SURFACE}
+    changes |= {k: kw.pop(k) for k in {**MACRO_ELL, **MACRO_GEOMETRY} if k in kw}
+    params = MacroParams().with_(**changes, full_domain=kw.pop("full_domain"),
+                                 prescribed_angle=kw.pop("prescribed_angle"))
+    refine = RefineOptions(**{k: kw.pop(k) for k in MACRO_REFINE}, min_element=kw.pop("min_element"))
+    return {"params": params, "refine_opts": refine,
+            "newton_opts": NewtonOptions(**{k: kw.pop(k) for k in MACRO_NEWTON})}
+
+
+def _strict_json(v: Any) -> Any:
+    """JSON-ready copy: numpy scalars as Python numbers, non-finite floats as null, in lists too."""
+    import numpy as np
+
+    if isinstance(v, dict):
+        return {str(k): _strict_json(x) for k, x in v.items()}
+    if isinstance(v, list | tuple):
+        return [_strict_json(x) for x in v]
+    if isinstance(v, np.generic):
+        v = v.item()
+    return _jsonable(v)
+
+
+def _fmt(v: Any) -> str:
+    return str(v) if isinstance(v, bool | int | str) else format(v, ".6g")
+
+
+def print_macro_summary(summary: dict[str, Any]) -> None:
+    """The scalar results, then one row per refinement level (to judge mesh convergence)."""
+    for key, label in MACRO_TABLE:
+        click.echo(f"  {label:<34} {_fmt(summary[key])}")
+    click.echo(f"  {'elements / dofs':<34} {summary['elements']} / {summary['dofs']}")
+    click.echo(f"  {'time [s]':<34} {summary['seconds']:.2f}")
+    click.echo("")
+    click.echo(f"  {'level':>5} {'elements':>9} {'dofs':>8} {'h_min':>10} {'Newton':>6} "
+               f"{'time [s]':>8} {'theta_L':>11} {'ridge':>11}")
+    for st in summary["level_stats"]:
+        click.echo(f"  {st['level']:>5} {st['elements']:>9} {st['dofs']:>8} {st['h_min']:>10.3g} "
+                   f"{st['newton_iterations']:>6} {st['seconds']:>8.2f} "
+                   f"{st['theta_L_deg']:>11.7g} {st['ridge_height']:>11.5g}")
+
+
+@main.group()
+def macro() -> None:
+    """The macroscopic neo-Hookean model: finite-strain substrate, adaptive finite elements."""
+
+
+@macro.command("equilibrium")
+@macro_options(with_ell_ec=True)
+@output_options
+@click.option("--vtk", type=click.Path(dir_okay=False, path_type=Path),
+              help="write the deformed mesh and fields for ParaView (.vtu)")
+@click.option("--json", is_flag=True, help="print the results as one JSON object")
+def macro_equilibrium_cmd(out: Path | None, plot: Path | None, vtk: Path | None,
+                          **kw: Any) -> None:
+    """Neo-Hookean equilibrium of a drop of half-width R = 1, refined towards the contact line.
+
+    CONFIG is an optional TOML file whose keys (option names, e.g. ell-ec = 0.3 or levels = 8,
+    or grouped in [surface] and [solver] tables) are defaults for the options. The progress bar
+    over the refinement levels is drawn on stderr.
+    """
+    from tqdm import tqdm
+
+    from softwet.macro import equilibrium
+    from softwet.plots.macro import plot_macro_equilibrium
+
+    as_json = kw.pop("json")
+    with user_errors():
+        opts = macro_setup(kw)
+    total = opts["refine_opts"].levels + 1
+    with user_errors(), tqdm(total=total, desc="macro equilibrium", bar_format=_BAR,
+                             file=sys.stderr, leave=False) as bar:
+
+        def on_level(st: Any) -> None:
+            bar.set_postfix({"theta_L": f"{st.theta_L_deg:.5g}", "elements": st.elements},
+                            refresh=False)
+            bar.update(1)
+
+        res = equilibrium(on_level=on_level, **opts)
+    with user_errors():
+        summary = res.summary()
+        write_outputs(res.to_xarray(), out, plot, plot_macro_equilibrium)
+        if vtk is not None:
+            vtk.parent.mkdir(parents=True, exist_ok=True)
+            click.echo(f"wrote {res.write_vtk(str(vtk))}", err=True)
+    if as_json:
+        click.echo(json.dumps(_strict_json(summary), allow_nan=False))
+    else:
+        print_macro_summary(summary)
+
+
+@macro.command("chain")
+@click.option("--ell-ec-start", type=_POSITIVE, default=1e-3, show_default=True,
+              help="first elastocapillary length gamma_LV / G [R]")
+@click.option("--ell-ec-stop", type=_POSITIVE, default=1e2, show_default=True,
+              help="last elastocapillary length [R]")
+@click.option("--points", type=click.IntRange(min=2), default=11, show_default=True,
+              help="number of log-spaced values from start to stop")
+@macro_options(with_ell_ec=False)
+@output_options
+def macro_chain_cmd(ell_ec_start: float, ell_ec_stop: float, points: int, out: Path | None,
+                    plot: Path | None, **kw: Any) -> None:
+    """Follow the stiffness: equilibria at log-spaced ell_ec, each started from the previous one.
+
+    The refinement levels are run at the first value only; the later points reuse its mesh.
+    CONFIG is an optional TOML file of option defaults, as for `softwet macro equilibrium`. The
+    progress bar over the points is drawn on stderr.
+    """
+    from tqdm import tqdm
+
+    from softwet.macro import chain
+    from softwet.plots.macro import plot_macro_chain
+
+    if ell_ec_start == ell_ec_stop:
+        raise UserError("--ell-ec-start and --ell-ec-stop must differ")
+    ratio = ell_ec_stop / ell_ec_start
+    values = [ell_ec_start * ratio ** (k / (points - 1)) for k in range(points - 1)] + [ell_ec_stop]
+    with user_errors():
+        opts = macro_setup(kw)
+    with user_errors(), tqdm(total=points, desc="macro chain", bar_format=_BAR, file=sys.stderr,
+                             leave=False) as bar:
+
+        def on_point(res: Any) -> None:
+            bar.set_postfix({"ell_ec": f"{res.ell_ec:.3g}", "theta_L": f"{res.theta_L_deg:.5g}"},
+                            refresh=False)
+            bar.update(1)
+
+        result = chain(ell_ec_values=values, on_point=on_point, **opts)
+    with user_errors():
+        ds = result.to_xarray()
+        write_outputs(ds, out, plot, plot_macro_chain)
+    click.echo(f"  {'ell_ec':>12} {'ell_ec / r':>12} {'theta_L [deg]':>14}")
+    for p in result.points:
+        click.echo(f"  {p.ell_ec:>12.5g} {p.ell_ec_over_r:>12.5g} {p.theta_L_deg:>14.7g}")
 
 
 @main.group()

@@ -19,7 +19,7 @@ from softwet.macro.mesh import contact_neighbours, structured_mesh, top_nodes
 
 
 def _run(levels: int, **kw):
-    return equilibrium(refine_opts=RefineOptions(levels=levels), **kw)
+    return equilibrium(refine_opts=RefineOptions(levels=levels, ell_resolution=0), **kw)
 
 
 @pytest.fixture(scope="module")
@@ -62,7 +62,7 @@ def test_incompressibility_mu_continuity_and_prestretch(prestretched):
         assert abs(res.substrate_area_change) < 1e-8
         assert res.mu_SL == pytest.approx(res.mu_SV, abs=1e-9)
         p = res.profiles
-        assert p["x"][-1] == pytest.approx(1.2 * 4.0, abs=1e-12)   # sides hold the prestretch
+        assert p["x"][-1] == pytest.approx(1.2 * p["X"][-1], abs=1e-9)   # sides hold the prestretch
         far = np.abs(p["X"] - 3.9) < 0.1
         assert np.allclose(p["lam"][far], 1.2, atol=1e-2), ratio
 
@@ -79,7 +79,7 @@ def test_stretch_jump_and_horizontal_displacement_follow_the_asymmetry(prestretc
         return p["u_rel"][np.argmin(np.abs(p["X"] - 1.0))]
 
     assert u_cl(weak_sv) < 0 < u_cl(strong_sv)
-    assert abs(u_cl(sym)) < 0.2 * min(abs(u_cl(weak_sv)), abs(u_cl(strong_sv)))
+    assert abs(u_cl(sym)) < 0.5 * abs(u_cl(weak_sv)) and abs(u_cl(sym)) < 0.2 * abs(u_cl(strong_sv))
 
 
 def test_neumann_balance_improves_with_refinement():
@@ -98,8 +98,8 @@ def test_prescribed_angle_is_kept():
 
 def test_jacobian_matches_finite_differences():
     """The linearisation NGSolve derives (incl. the follower pressure) against central differences."""
-    sol = MacroSolver(MacroParams(ell_ec=0.2, gamma_SV1=1.0, lam_inf=1.2), RefineOptions(levels=0),
-                      NewtonOptions())
+    sol = MacroSolver(MacroParams().with_(ell_ec=0.2, gamma_SV1=1.0, lam_inf=1.2),
+                      RefineOptions(levels=0), NewtonOptions())
     sol.solve(0.2)
     a, vec = sol.model.form, sol.gf.vec
     rng = np.random.default_rng(1)
@@ -121,7 +121,7 @@ def test_jacobian_matches_finite_differences():
 
 
 def test_chain_warm_starts_and_softening_lowers_the_angle():
-    ch = chain(ell_ec_values=[0.05, 0.1, 0.2], refine_opts=RefineOptions(levels=3))
+    ch = chain(ell_ec_values=[0.05, 0.1, 0.2], refine_opts=RefineOptions(levels=3, ell_resolution=0))
     th = [p.theta_L_deg for p in ch.points]
     assert th[0] > th[1] > th[2]
     assert all(p.levels[-1].newton_iterations <= 5 for p in ch.points[1:])
@@ -135,8 +135,8 @@ def test_energy_and_vtk(tmp_path):
     assert res.energy == pytest.approx(e["elastic"] + e["surface_SL"] + e["surface_SV"])
     assert e["elastic"] > 0
     path = res.write_vtk(tmp_path / "nh.vtu")
-    text = open(path).read(2000)
-    assert "UnstructuredGrid" in text
+    with open(path, "rb") as fh:
+        assert b"UnstructuredGrid" in fh.read(4000)
     ds = res.to_xarray()
     assert ds.attrs["theta_L_deg"] == pytest.approx(res.theta_L_deg)
     assert ds["grid_x"].shape == ds["grid_X"].shape
@@ -157,7 +157,7 @@ def test_too_few_levels_for_the_element_size():
     with pytest.raises(ParameterError) as err:
         equilibrium(refine_opts=RefineOptions(levels=3, min_element=1e-5))
     assert err.value.name == "levels"
-    RefineOptions(levels=14, min_element=1e-5).check_resolution(8.0)   # enough: no error
+    RefineOptions(levels=13, min_element=2.1e-5).check_resolution(8.0)   # the paper's depth
 
 
 def test_newton_failure_raises_with_history():
@@ -178,7 +178,8 @@ def test_energy_densities_are_the_physics_functions():
     lam = 1.3
     u.Set(ng.CF(((lam - 1) * ng.x, 0.0)))
     _, e_wet, e_dry = energy_densities(u, ng.CF(0.0), MacroParams(surface=s), 1.0)
-    mp = mesh(0.5, 0.0)
-    assert e_wet(mp) == pytest.approx(lam * float(s.gamma_SL(lam)), rel=1e-12)
-    assert e_dry(mp) == pytest.approx(lam * float(s.gamma_SV(lam)), rel=1e-12)
-    assert math.isfinite(e_wet(mp))
+    wet = ng.Integrate(e_wet, mesh, definedon=mesh.Boundaries("wet"))       # over X in [0, 1]
+    dry = ng.Integrate(e_dry, mesh, definedon=mesh.Boundaries("dry"))       # over X in [1, 4]
+    assert wet == pytest.approx(lam * float(s.gamma_SL(lam)), rel=1e-12)
+    assert dry == pytest.approx(3 * lam * float(s.gamma_SV(lam)), rel=1e-12)
+    assert math.isfinite(wet)

@@ -167,11 +167,17 @@ class MacroSolver:
         return refine(self.mesh, eta, self.refine_opts.fraction)
 
     def run_levels(self, ell_ec: float, on_level: Callable[[LevelStats], None] | None = None) -> None:
-        for level in range(self.refine_opts.levels + 1):
+        ro = self.refine_opts
+        n_levels = ro.levels
+        if ro.ell_resolution > 0:        # stiff substrates: resolve ell_ec at the contact line
+            d0 = max(contact_neighbours(self.mesh))
+            need = math.ceil(math.log2(d0 * ro.ell_resolution / ell_ec) - 1e-9)
+            n_levels = min(max(n_levels, need), ro.max_levels)
+        for level in range(n_levels + 1):
             if level:
                 self.refine()
             t0 = time.perf_counter()
-            angle = self.choose_angle_mode(ell_ec, last=level == self.refine_opts.levels)
+            angle = self.choose_angle_mode(ell_ec, last=level == n_levels)
             its = self.solve(ell_ec)
             q = self.contact_quantities()
             st = LevelStats(level, self.mesh.ne, self.model.fes.ndof, min_element_size(self.mesh),
@@ -246,8 +252,12 @@ class MacroSolver:
             warn.append(str(err))
         for w in warn:
             warnings.warn(w, stacklevel=3)
+        # first-order convergence in the element size: the last change estimates the error
+        free = [st.theta_L_deg for st in self.levels if st.angle != "held"]
+        err = abs(free[-1] - free[-2]) if len(free) >= 2 else float("nan")
         return MacroEquilibrium(
             params=prm, refine_opts=self.refine_opts, ell_ec=float(self.ell_ec), **q,
+            theta_L_error=err,
             energy=e["elastic"] + e["surface_SL"] + e["surface_SV"], energy_parts=e,
             substrate_area=e["area"], substrate_area_change=(e["area"] - ref_area) / ref_area,
             levels=list(self.levels), profiles=prof, grid=self.grid_lines(), elements=self.mesh.ne,
@@ -263,6 +273,7 @@ class MacroEquilibrium:
     refine_opts: RefineOptions
     ell_ec: float
     theta_L_deg: float
+    theta_L_error: float
     r: float
     ell_ec_over_r: float
     ridge_height: float
@@ -299,8 +310,8 @@ class MacroEquilibrium:
 
     def summary(self) -> dict[str, Any]:
         """Scalars for JSON output (the parameters included)."""
-        keys = ("theta_L_deg", "r", "ell_ec_over_r", "ridge_height", "lam_SL", "lam_SV", "mu_SL",
-                "mu_SV", "Upsilon_SL", "Upsilon_SV", "phi_SL_deg", "phi_SV_deg",
+        keys = ("theta_L_deg", "theta_L_error", "r", "ell_ec_over_r", "ridge_height", "lam_SL",
+                "lam_SV", "mu_SL", "mu_SV", "Upsilon_SL", "Upsilon_SV", "phi_SL_deg", "phi_SV_deg",
                 "neumann_residual", "energy", "substrate_area", "substrate_area_change",
                 "elements", "dofs", "h_min", "seconds")
         out = {k: getattr(self, k) for k in keys}
@@ -359,7 +370,7 @@ def equilibrium(params: MacroParams | None = None, refine_opts: RefineOptions | 
                 **changes: Any) -> MacroEquilibrium:
     """Neo-Hookean equilibrium at ``params`` (fields may be overridden by keyword).
 
-    Example: ``equilibrium(ell_ec=0.1, gamma_SV1=1.0, lam_inf=1.2, refine_opts=RefineOptions(levels=8))``.
+    Example: ``equilibrium(ell_ec=0.1, gamma_SV1=1.0, lam_inf=1.2)``.
     """
     params = (params or MacroParams()).with_(**changes) if changes else (params or MacroParams())
     ro, no = _options(refine_opts, newton_opts)

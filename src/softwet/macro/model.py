@@ -37,7 +37,7 @@ def surface_tangent(u: Any) -> Any:
 
 def energy_densities(u: Any, p: Any, params: MacroParams, G: Any,
                      gamma_SV1: Any = None) -> tuple[Any, Any, Any]:
-    """Densities of eq:Echi: bulk W(F) with the pressure multiplier, lam gamma_SL(lam), lam gamma_SV(lam).
+    """Densities of eq:Echi: bulk W(F) with pressure multiplier, lam gamma_SL, lam gamma_SV.
 
     W = G/2 (tr F F^T - 2) - p (det F - 1) (plane-strain incompressible neo-Hookean); the surface
     terms are energies per reference length, lam = |r'| (eq:stretch, eq:rheology).

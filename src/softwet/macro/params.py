@@ -84,12 +84,18 @@ class RefineOptions:
     elements, so 13 levels reach about 2R x 1e-5 at the contact lines. Elements whose residual
     indicator exceeds ``fraction`` times the largest are refined. ``min_element``, if given, is
     the element size (units of R) the user needs; too few levels for it is an error.
+
+    theta_L converges to first order in the contact-line element size d, with an error of about
+    6 d / ell_ec degrees (measured, docs/macro.md), so stiff substrates get extra levels until
+    d <= ell_ec / ``ell_resolution``, up to ``max_levels``.
     """
 
     levels: int = 13
     fraction: float = 0.15
     nx: int = 48
     min_element: float | None = None
+    ell_resolution: float = 200.0
+    max_levels: int = 18
 
     def __post_init__(self) -> None:
         if not (isinstance(self.levels, int) and 0 <= self.levels <= 30):
@@ -98,6 +104,10 @@ class RefineOptions:
             raise ParameterError("fraction", self.fraction, "0 < fraction < 1")
         if not (isinstance(self.nx, int) and 4 <= self.nx <= 2000):
             raise ParameterError("nx", self.nx, "an integer 4 <= nx <= 2000")
+        if not (math.isfinite(self.ell_resolution) and self.ell_resolution >= 0):
+            raise ParameterError("ell_resolution", self.ell_resolution, "a value >= 0 (0: off)")
+        if not (isinstance(self.max_levels, int) and self.max_levels >= self.levels):
+            raise ParameterError("max_levels", self.max_levels, f"an integer >= levels = {self.levels}")
         if self.min_element is not None and not (self.min_element > 0):
             raise ParameterError("min_element", self.min_element, "a value > 0")
 
