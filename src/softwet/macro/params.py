@@ -94,7 +94,7 @@ class RefineOptions:
     fraction: float = 0.15
     nx: int = 48
     min_element: float | None = None
-    ell_resolution: float = 200.0
+    ell_resolution: float = 500.0
     max_levels: int = 18
 
     def __post_init__(self) -> None:
