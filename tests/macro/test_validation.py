@@ -62,3 +62,11 @@ def test_soft_limit_with_prestretch():
     assert res.theta_L_deg == pytest.approx(11.1, abs=0.5)
     assert res.lam_SL == pytest.approx(res.lam_SV, abs=1e-8)
     assert res.neumann_residual < 1e-3
+
+
+def test_chain_towards_stiffer_substrates_refines_and_matches_a_direct_solve():
+    ch = chain(ell_ec_values=[0.1, 1e-3], gamma_SV1=1.0, lam_inf=1.2)
+    direct = equilibrium(ell_ec=1e-3, gamma_SV1=1.0, lam_inf=1.2)
+    stiff = ch.points[-1]
+    assert stiff.h_min < 2 * direct.h_min
+    assert stiff.theta_L_deg == pytest.approx(direct.theta_L_deg, abs=2e-3)

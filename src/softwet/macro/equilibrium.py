@@ -407,7 +407,10 @@ def chain(params: MacroParams | None = None, ell_ec_values: Sequence[float] | No
           refine_opts: RefineOptions | None = None, newton_opts: NewtonOptions | None = None,
           on_point: Callable[[MacroEquilibrium], None] | None = None,
           **changes: Any) -> MacroChain:
-    """Equilibria at ``ell_ec_values``: adaptive levels at the first, warm starts after it."""
+    """Equilibria at ``ell_ec_values``: adaptive levels at the first, warm starts after it.
+
+    A point stiffer than the mesh resolves (RefineOptions.ell_resolution) gets more levels.
+    """
     params = (params or MacroParams()).with_(**changes) if changes else (params or MacroParams())
     values = list(ell_ec_values if ell_ec_values is not None else np.geomspace(1e-3, 1e2, 11))
     ro, no = _options(refine_opts, newton_opts)
@@ -421,6 +424,13 @@ def chain(params: MacroParams | None = None, ell_ec_values: Sequence[float] | No
             solver.levels = []
             angle = solver.choose_angle_mode(ell)
             its = solver.solve(ell)
+            # a chain towards stiffer substrates refines on until ell_ec is resolved again
+            extra = 0
+            while (ro.ell_resolution > 0 and extra + ro.levels < ro.max_levels
+                   and max(contact_neighbours(solver.mesh)) * ro.ell_resolution > ell):
+                solver.refine()
+                its += solver.solve(ell)
+                extra += 1
             q = solver.contact_quantities()
             solver.levels.append(LevelStats(ro.levels, solver.mesh.ne, solver.model.fes.ndof,
                                             min_element_size(solver.mesh), its,

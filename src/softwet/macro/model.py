@@ -112,7 +112,6 @@ class MacroModel:
         a += (m * (mu(lam_o, self.gamma_SV1) - mu(lam_i, s.gamma_SL1))
               + (1 - m) * (th - self.theta0)) * tth * clR
         self.form = a
-        self._test = v
 
     # -- bookkeeping ---------------------------------------------------------------------------
     def number_dofs(self) -> np.ndarray:
