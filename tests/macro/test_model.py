@@ -183,3 +183,13 @@ def test_energy_densities_are_the_physics_functions():
     assert wet == pytest.approx(lam * float(s.gamma_SL(lam)), rel=1e-12)
     assert dry == pytest.approx(3 * lam * float(s.gamma_SV(lam)), rel=1e-12)
     assert math.isfinite(wet)
+
+
+def test_without_prestretch_the_shuttleworth_effect_is_weak(prestretched):
+    """claims.md item 9: at lam_inf = 1 the horizontal displacements and stretch jumps are much
+    smaller than at lam_inf = 1.2, for both asymmetries."""
+    for ratio in (1 / 3, 3):
+        flat = _run(6, ell_ec=0.3, gamma_SV1=ratio / 3, lam_inf=1.0)
+        pre = prestretched[ratio]
+        assert abs(flat.lam_SL - flat.lam_SV) < 0.25 * abs(pre.lam_SL - pre.lam_SV)
+        assert np.max(np.abs(flat.profiles["u_rel"])) < 0.5 * np.max(np.abs(pre.profiles["u_rel"]))
