@@ -65,6 +65,7 @@ class MacroSolver:
         self.gf3 = ng.GridFunction(self.enriched.fes, autoupdate=True)
         self.model.homogeneous_state(self.gf)
         self.ell_ec: float | None = None        # softness of the current converged state
+        self.ell_ec_target = params.ell_ec      # softness the continuation steps solve at
         self.levels: list[LevelStats] = []
         self.newton_stats: list[NewtonStats] = []
 
@@ -116,7 +117,6 @@ class MacroSolver:
             return self._newton(ell_ec).iterations
         except ConvergenceError as err:
             first = err
-        G = self.model.G
 
         def set_ell(t: float) -> None:
             self.ell_ec_target = math.exp(t)
@@ -129,7 +129,7 @@ class MacroSolver:
             except ConvergenceError:
                 pass
         # homotopy from the flat substrate
-        G.Set(s.gamma_LV / ELL_START)
+        self.model.G.Set(s.gamma_LV / ELL_START)
         self.model.homogeneous_state(self.gf)
         self.model.gamma_SV1.Set(s.gamma_SL1)
         self.ell_ec_target = ELL_START
