@@ -209,15 +209,30 @@ class MacroSolver:
                 "neumann_residual": float(np.linalg.norm(imbalance)) / s.gamma_LV}
 
     def profiles(self) -> dict[str, np.ndarray]:
-        """Surface fields against X: three points per surface segment, the outer two one-sided."""
+        """Surface fields against X: both ends and the middle of every surface segment.
+
+        Along a segment the tangent r' of the P2 field is linear, so its one-sided end values
+        are extrapolated exactly from two interior points (a point at a vertex could be located
+        in any element touching it); U itself is continuous and is evaluated at the ends.
+        """
         X = top_nodes(self.mesh)
         d = np.diff(X)
-        frac = np.array([1e-9, 0.5, 1 - 1e-9])
-        Xs = (X[:-1, None] + d[:, None] * frac).ravel()
-        pts = self.mesh(Xs, np.zeros_like(Xs))
-        U = np.asarray(self.gf.components[0](pts))
-        dU = np.asarray(ng.Grad(self.gf.components[0])(pts)).reshape(-1, 2, 2)
-        lam = np.hypot(1 + dU[:, 0, 0], dU[:, 1, 0])
+        u = self.gf.components[0]
+
+        def at(frac: float) -> tuple[np.ndarray, np.ndarray]:
+            Xs = X[:-1] + d * frac
+            pts = self.mesh(Xs, np.zeros_like(Xs))
+            return np.asarray(u(pts)), np.asarray(ng.Grad(u)(pts)).reshape(-1, 2, 2)[:, :, 0]
+
+        (_, g1), (_, g3) = at(0.25), at(0.75)
+        g1 = g1 + np.array([1.0, 0.0])                  # r' = (I + grad U) e_X
+        g3 = g3 + np.array([1.0, 0.0])
+        tangents = np.stack([1.5 * g1 - 0.5 * g3, 0.5 * (g1 + g3), 1.5 * g3 - 0.5 * g1], axis=1)
+        U_nodes = np.asarray(u(self.mesh(X, np.zeros_like(X))))
+        U_mid, _ = at(0.5)
+        U = np.stack([U_nodes[:-1], U_mid, U_nodes[1:]], axis=1).reshape(-1, 2)
+        Xs = np.stack([X[:-1], X[:-1] + d / 2, X[1:]], axis=1).ravel()
+        lam = np.linalg.norm(tangents, axis=2).ravel()
         lam_inf = self.params.surface.lam_inf
         return {"X": Xs, "x": Xs + U[:, 0], "xi": U[:, 1], "u_rel": U[:, 0] - (lam_inf - 1) * Xs,
                 "lam": lam}
