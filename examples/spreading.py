@@ -20,6 +20,8 @@ from softwet.meso.equilibrium import equilibrium
 from softwet.meso.evolve import evolve
 from softwet.meso.params import MesoParams
 from softwet.plots import plot_dissipation, plot_kymograph
+from softwet.reproduce.fig7 import dissipated
+from softwet.reproduce.tasks import T_FIRST
 
 
 def main(out_dir: str = "out/spreading", ell_ec: float = 0.05, lam_inf: float = 1.2,
@@ -31,14 +33,15 @@ def main(out_dir: str = "out/spreading", ell_ec: float = 0.05, lam_inf: float = 
     runs, rows = [], []
     for ratio in ratios:
         p = MesoParams(ell_ec=ell_ec, h_a=h_a).with_(lam_inf=lam_inf, gamma_SV1=ratio / 3)
-        ds = evolve(p, initial="cap", t_end=t_end, snapshots=60,
+        # D_u relaxes from its initial value on t ~ 1e-4: snapshots from 1e-7, 6 per decade
+        times = np.geomspace(T_FIRST, t_end, round(6 * np.log10(t_end / T_FIRST)) + 1)
+        ds = evolve(p, initial="cap", t_end=t_end, times=times,
                     out=out / f"spreading-{ratio:.3g}.nc")
         eq = equilibrium(p)
         D_u = ds["D_u"].values
-        t = ds["time"].values
         rows.append({"ratio": ratio, "theta_L_end": float(ds["theta_L_deg"].values[-1]),
                      "theta_L_eq": eq.theta_L_deg, "r_end": float(ds["r"].values[-1]),
-                     "r_eq": eq.r, "int_D_u": float(np.trapezoid(D_u, t)),
+                     "r_eq": eq.r, "int_D_u": dissipated(ds),
                      "max_D_u": float(D_u.max()), "steps": int(ds.attrs.get("stats_steps", -1))})
         runs.append(ds)
     plot_kymograph(runs[-1], out / "kymograph.png")
