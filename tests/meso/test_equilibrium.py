@@ -99,6 +99,19 @@ def test_converged_in_mesh_domain_and_h_a(ell_ec):
         assert abs(other.theta_L_deg - base.theta_L_deg) < 0.01
 
 
+@pytest.mark.parametrize("ell_ec", [0.2, 1.0])
+def test_steep_front_is_mesh_converged(ell_ec):
+    # fig:sinking (theta_Y^0 = 48.19 deg): the front is steep (|h'| = 2 .. 3.5) and at the old fixed
+    # spacing 0.25 h_a a state 1.3 deg off coexisted and remeshing failed beyond ell_ec ~ 0.18
+    kw = {"ell_ec": ell_ec, "theta_Y0": 48.19, "gamma_SV1": 1 / 3}
+    base = equilibrium(**kw)
+    finer = equilibrium(**kw, mesh=MeshOptions().refined())
+    assert abs(finer.theta_L_deg - base.theta_L_deg) < 0.01
+    steep = np.abs(np.diff(base.h) / np.diff(base.x)).max()
+    assert steep > 1.5
+    assert np.diff(base.x).min() <= MeshOptions().fine_spacing(base.params.h_a, steep) * 1.26
+
+
 def test_long_wave_rigid_limit():
     # long-wave Young's law: slope^2 / 2 = 1 - cos theta_Y (small-slope energy m = 1 + z^2/2)
     res = equilibrium(ell_ec=1e-3, long_wave=True)

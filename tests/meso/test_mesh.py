@@ -150,3 +150,11 @@ def test_options_range_checks(name, bad):
     with pytest.raises(ParameterError, match=f"mesh.{name}"):
         MeshOptions(**{name: bad})
     MeshOptions(growth=0.5, L_min=1.21)  # the limits themselves are accepted
+
+
+def test_fine_spacing_follows_the_front_slope():
+    o = MeshOptions()
+    assert o.fine_spacing(1e-3) == o.fine_spacing(1e-3, 0.8) == pytest.approx(o.dx_cl * 1e-3)
+    assert o.fine_spacing(1e-3, 4.0) == pytest.approx(o.dx_cl * 1e-3 / 8)
+    x, i = graded_mesh(1.0, 1e-3, 0.1, o, front_slope=4.0)
+    assert np.diff(x)[i] == pytest.approx(o.dx_cl * 1e-3 / 8, rel=1e-9)

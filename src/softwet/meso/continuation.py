@@ -114,7 +114,9 @@ def _correct(family: Callable[[float], Any], name: str, zp: np.ndarray, tp: floa
         r, _ = _norms(G, pr.scale(z))
         history.append(r)
         # the arclength condition is linear: Newton satisfies it exactly after one step
-        if r <= solver.tol or (it and r <= solver.floor * solver.tol and r > 0.5 * history[-2]):
+        roundoff = getattr(pr, "roundoff", None)
+        floor = max(solver.floor * solver.tol, roundoff(z) if roundoff else 0.0)
+        if r <= solver.tol or (it and r <= floor and r > 0.5 * history[-2]):
             return z, t, it
         if it == max_iter or not np.isfinite(r):
             break
@@ -165,7 +167,8 @@ def follow(family: Callable[[float], Any], z: np.ndarray, t0: float, t1: float, 
                 pr = family(t1)
                 frac = (t1 - t) / (tp - t)
                 zn, st = newton(pr.residual_jacobian, z + frac * ds * tau[0], pr.scale,
-                                pr.admissible, solver, what="landing Newton")
+                                pr.admissible, solver, what="landing Newton",
+                                roundoff=getattr(pr, "roundoff", None))
                 it, tn = st.iterations, t1
             else:
                 zn, tn, it = _correct(family, name, zp, tp, tau, solver, opts.max_corrector)

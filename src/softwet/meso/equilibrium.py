@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -52,21 +52,30 @@ def solve(problem: MesoProblem, z0: np.ndarray, solver: SolverOptions,
     """Newton from z0; on failure, pseudo-transient continuation from z0."""
     stats = stats if stats is not None else SolverStats()
     try:
-        z, st = newton(problem.residual_jacobian, z0, problem.scale, problem.admissible, solver)
+        z, st = newton(problem.residual_jacobian, z0, problem.scale, problem.admissible, solver,
+                       roundoff=problem.roundoff)
     except ConvergenceError as first:
         stats.residuals += first.history
         mass = np.where(problem.free, np.repeat(problem.W, NFIELD), 0.0)
         opts = SolverOptions(tol=solver.tol, max_iter=max(200, solver.max_iter),
                              min_damping=solver.min_damping)
         z, st = newton(problem.residual_jacobian, z0, problem.scale, problem.admissible, opts,
-                       what="pseudo-transient Newton", mass=mass, tau0=1e-3)
+                       what="pseudo-transient Newton", mass=mass, tau0=1e-3,
+                       roundoff=problem.roundoff)
     stats.merge(st)
     return z, stats
 
 
-def make_problem(params: MesoParams, r: float, mesh: MeshOptions, symmetric: bool) -> MesoProblem:
-    x, i_pin = graded_mesh(r, params.h_a, params.ell_ec, mesh, full=not symmetric)
+def make_problem(params: MesoParams, r: float, mesh: MeshOptions, symmetric: bool,
+                 front_slope: float = 0.0) -> MesoProblem:
+    x, i_pin = graded_mesh(r, params.h_a, params.ell_ec, mesh, full=not symmetric,
+                           front_slope=front_slope)
     return MesoProblem(params, x, i_pin, symmetric)
+
+
+def front_slope(problem: MesoProblem, z: np.ndarray) -> float:
+    """Steepest film slope |h'| (it sets the fine spacing, softwet.meso.mesh)."""
+    return float(np.max(np.abs(np.diff(problem.fields(z)[:, 0]) / np.diff(problem.x_of(z)))))
 
 
 def full_fields(problem: MesoProblem, z: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -80,17 +89,26 @@ def full_fields(problem: MesoProblem, z: np.ndarray) -> tuple[np.ndarray, ...]:
 
 
 def adapt(state: State, mesh: MeshOptions, solver: SolverOptions, max_remesh: int = 4) -> State:
-    """Rebuild the mesh when it has been dilated too much or the domain is too short or long."""
+    """Rebuild the mesh when it has been dilated too much, the domain is too short or long, or
+    the contact-line spacing is too coarse for the front's slope."""
+    tol = mesh.max_dilation
     for _ in range(max_remesh):
         p, pr, z = state.params, state.problem, state.z
         a = z[-1]
         r = a * abs(pr.X[pr.i_pin])
         L = a * pr.X[-1]
         L_need = mesh.domain_length(r, p.ell_ec)
-        if abs(a - 1) <= mesh.max_dilation and L_need <= L <= 3 * L_need:
+        s = front_slope(pr, z)
+        fine = a * np.min(np.diff(pr.X)) / mesh.fine_spacing(p.h_a, s)
+        fine_ok = 0.25 <= fine <= 1 + 5 * tol  # not too coarse, nor needlessly fine
+        if abs(a - 1) <= tol and (1 - tol) * L_need <= L <= 3 * L_need and fine_ok:
             return state
-        new = make_problem(p, r, mesh, pr.symmetric)
-        z, st = solve(new, new.interpolate(pr, z), solver, state.stats)
+        try:
+            new = make_problem(p, r, mesh, pr.symmetric, s)
+            z, st = solve(new, new.interpolate(pr, z), solver, state.stats)
+        except ConvergenceError:  # the front is steeper than the spacing rule expects
+            new = make_problem(p, r, replace(mesh, dx_cl=mesh.dx_cl / 2), pr.symmetric, s)
+            z, st = solve(new, new.interpolate(pr, z), solver, state.stats)
         state = State(new, z, st)
     return state
 

@@ -1,10 +1,15 @@
 """Graded 1D meshes for the mesoscopic model.
 
-The spacing is ``dx_cl * h_a`` in a window of half-width ``window * h_a`` around each contact line
-(the contact-line region has width ~ h_a / tan theta) and grows linearly with the distance d from
-the window, ``dx_cl h_a + growth * d``, capped at ``dx_max``. Spacing proportional to distance
-resolves every scale that decays away from the contact line (the ridge, of width ell_ec, and the
-drop, of size r) with ~1/growth nodes per e-fold, without wasting nodes far away. The half-length
+The spacing is ``dx_cl * h_a / max(1, s)**1.5`` in a window of half-width ``window * h_a`` around
+each contact line, s being the steepest film slope |h'|: the disjoining-pressure zone of a steep
+front, where h falls from a few h_a to h_a and the ridge tip turns, is a fraction of h_a wide. A
+drop at a large angle on a soft substrate (theta_Y^0 = 48 deg: s = 2 to 4) is not resolved at
+0.25 h_a: discrete states 1.3 deg apart coexist there, and Newton fails on remeshing (measured:
+at s = 2.1 the states merge below 0.11 h_a, at s = 3.9 below 0.04 h_a; the exponent 1.5 fits
+both). Fronts with s <= 1 (theta_Y^0 = 21 deg: s <= 0.8) keep dx_cl h_a. Beyond the window the
+spacing grows linearly with the distance d from it (``growth * d``), capped at ``dx_max``.
+Spacing proportional to distance resolves every scale that decays away from the contact line
+(the ridge, of width ell_ec, and the drop, of size r) with ~1/growth nodes per e-fold, without wasting nodes far away. The half-length
 of the domain is max(L_min r, r + L_ell ell_ec): in the soft regime the substrate relaxes over
 lengths of order ell_ec. Convergence criterion (docs/meso.md): theta_L changes by < 0.01 deg when
 all spacings are halved (``refined()``) and when the domain is doubled.
@@ -24,7 +29,7 @@ from softwet.errors import ParameterError
 class MeshOptions:
     """Mesh grading; lengths in units of h_a (dx_cl, window) or of the drop (dx_max, L_*)."""
 
-    dx_cl: float = 0.25
+    dx_cl: float = 0.25  # [h_a / max(1, |h'|)**1.5]
     window: float = 40.0
     growth: float = 0.05
     dx_max: float = 0.25
@@ -50,9 +55,14 @@ class MeshOptions:
     def domain_length(self, r: float, ell_ec: float) -> float:
         return max(self.L_min * r, r + self.L_ell * ell_ec)
 
+    def fine_spacing(self, h_a: float, front_slope: float = 0.0) -> float:
+        """Spacing in the contact-line window for a front of steepest slope |h'| = front_slope."""
+        return self.dx_cl * h_a / max(1.0, front_slope) ** 1.5
+
 
 def graded_mesh(r_cl: float, h_a: float, ell_ec: float, opts: MeshOptions,
-                full: bool = False, L: float | None = None) -> tuple[np.ndarray, int]:
+                full: bool = False, L: float | None = None,
+                front_slope: float = 0.0) -> tuple[np.ndarray, int]:
     """Nodes on [0, L] (or the mirrored [-L, L] if ``full``) graded around a node at x = r_cl.
 
     Returns the nodes and the index of the contact-line node (the right one if ``full``).
@@ -60,7 +70,7 @@ def graded_mesh(r_cl: float, h_a: float, ell_ec: float, opts: MeshOptions,
     L = opts.domain_length(r_cl, ell_ec) if L is None else L
     if not 0 < r_cl < L:
         raise ParameterError("r_cl", r_cl, f"0 < r_cl < L = {L:g}")
-    fine, half = opts.dx_cl * h_a, opts.window * h_a
+    fine, half = opts.fine_spacing(h_a, front_slope), opts.window * h_a
     dx_max = max(opts.dx_max * max(1.0, ell_ec / r_cl) * r_cl, fine)
 
     def spacing(x: float) -> float:

@@ -167,6 +167,13 @@ class MesoProblem:
         c[-1] = 1 / self.params.h_a
         return np.concatenate([s, c])
 
+    def roundoff(self, z: np.ndarray) -> float:
+        """Round-off level of the scaled residual: the stored y carry errors ~ eps |y|, which the
+        capillary terms amplify by ~ 4 / dx^2 on the finest elements (a steep front on a very
+        soft substrate is resolved with dx ~ 1e-5, where this exceeds floor * tol)."""
+        dx = z[-1] * np.min(np.diff(self.X))
+        return float(4 * np.finfo(float).eps * np.max(np.abs(z[: self.N])) / dx**2)
+
     def dresidual(self, z: np.ndarray, name: str) -> np.ndarray:
         """Exact derivative of the residual with respect to a continuation parameter.
 

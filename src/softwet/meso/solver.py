@@ -115,11 +115,15 @@ def _norms(R: np.ndarray, scale: np.ndarray) -> tuple[float, float]:
 def newton(fun: Callable[[np.ndarray], tuple[np.ndarray, Bordered]], z0: np.ndarray,
            scale: Callable[[np.ndarray], np.ndarray], admissible: Callable[[np.ndarray], bool],
            opts: SolverOptions, what: str = "Newton", mass: np.ndarray | None = None,
-           tau0: float = 0.0) -> tuple[np.ndarray, SolverStats]:
+           tau0: float = 0.0, roundoff: Callable[[np.ndarray], float] | None = None
+           ) -> tuple[np.ndarray, SolverStats]:
     """Damped Newton; raises ConvergenceError (with the residual history) on failure.
 
     Converged when max |scale(z) * R| <= tol; the line search backtracks on the (smooth) merit
     ||scale * R||_2 with an Armijo condition, rejecting inadmissible trial states.
+
+    A stagnating residual is accepted below ``floor * tol`` or below ``roundoff(z)``, the
+    round-off level of the residual if the problem knows it.
 
     With ``tau0 > 0`` it is pseudo-transient continuation from a poor initial guess: the
     Jacobian gets ``mass / tau`` added to its diagonal (an implicit gradient-flow step of
@@ -179,7 +183,8 @@ def newton(fun: Callable[[np.ndarray], tuple[np.ndarray, Bordered]], z0: np.ndar
                 st.backtracks += 1
                 if alpha < opts.min_damping:
                     fail(f"line search failed (damping < {opts.min_damping:g})")
-        stagnated = rt > 0.5 * r and rt <= opts.floor * opts.tol
+        stagnated = rt > 0.5 * r and rt <= max(opts.floor * opts.tol,
+                                               roundoff(zt) if roundoff else 0.0)
         z, G, J, r, m = zt, Gt, Jt, rt, mt
         st.residuals.append(r)
         if stagnated:  # Newton has reached the round-off level of the residual

@@ -4,12 +4,11 @@ theta_Y^0 = 48.19 deg, gamma_SV^1 = gamma_SL^1 = gamma_SL^0, lam_inf = 1 (claims
 item 13). Each drop is an equilibrium at the ell_ec where theta_L hits the target, found by
 root finding in log ell_ec (softwet.reproduce.tasks: macro_at_angle / meso_at_angle). The
 brackets and first guesses were measured: NH theta_L = 42, 32, 22 deg near ell_ec = 0.3, 2, 25
-R; meso near 0.21, 0.55, 1.65 r.
+R; meso near 0.22, 0.66, 2.8 r.
 
-The meso drops use h_a = 1e-3 instead of the default 5e-4 (docs/results.md): at this large
-angle, equilibria with h_a = 5e-4 fail beyond ell_ec ~ 0.18 (the homotopy stalls in a remesh),
-while h_a = 1e-3 converged at every ell_ec in 0.1 .. 5; theta_L moves by about 0.1 deg between
-the two, less than the spread the figure shows.
+The meso drops use the default h_a = 5e-4. Their fronts are steep (|h'| = 2 to 3.5), and the
+contact-line spacing follows the slope (softwet.meso.mesh); halving all spacings moves theta_L by
+< 1e-3 deg over ell_ec = 1e-3 .. 5.
 
 Checks: the angles reached, and the sinking. The ridge height above the far field (xi at the
 tip) is not monotone: it peaks near ell_ec / r ~ 1 and falls in the soft limit, in both models,
@@ -32,8 +31,7 @@ NAME = "fig1"
 TARGETS = (42.0, 32.0, 22.0)
 #: (ell_lo, ell_hi, first guess) per target: NH in units of R, meso in units of r
 NH_BRACKETS = {42.0: (0.05, 2.0, 0.3), 32.0: (0.5, 10.0, 2.0), 22.0: (5.0, 100.0, 25.0)}
-MESO_BRACKETS = {42.0: (0.1, 0.5, 0.205), 32.0: (0.2, 2.0, 0.55), 22.0: (0.5, 5.0, 1.65)}
-MESO_H_A = 1e-3
+MESO_BRACKETS = {42.0: (0.1, 0.5, 0.22), 32.0: (0.3, 2.0, 0.66), 22.0: (1.0, 6.0, 2.8)}
 #: |theta_L - target| allowed (deg): the root finder's tolerance is below it
 ANGLE_TOL = {False: 0.1, True: 1.0}
 SEARCH_TOL = {False: {"nh": 0.05, "meso": 0.05}, True: {"nh": 0.2, "meso": 0.2}}
@@ -59,7 +57,7 @@ def cases(quick: bool) -> list[Any]:
         lo, hi, start = MESO_BRACKETS[target]
         out.append(Case(case_name("meso", target, quick), "softwet.reproduce.tasks:meso_at_angle",
                         {"theta": target, "ell_lo": lo, "ell_hi": hi, "ell_start": start,
-                         "tol_deg": SEARCH_TOL[quick]["meso"], "h_a": MESO_H_A, **kw}))
+                         "tol_deg": SEARCH_TOL[quick]["meso"], **kw}))
     return out
 
 
@@ -182,7 +180,8 @@ def _dataset(summ: dict[str, dict[float, dict]], runs: dict[str, dict[float, xr.
                            np.array([runs["nh"][t][k].values for t in TARGETS]))
     ds = xr.Dataset(data, coords={"drop": list(TARGETS)})
     ds.attrs.update(figure="fig:sinking", quick=int(quick), theta_Y0=THETA_Y0_SINKING,
-                    meso_h_a=MESO_H_A, drop="target liquid angle [deg]",
+                    meso_h_a=float(runs["meso"][TARGETS[0]].attrs["h_a"]),
+                    drop="target liquid angle [deg]",
                     surface="NH: the deformed substrate surface; meso: h + xi (liquid surface)")
     return ds
 
