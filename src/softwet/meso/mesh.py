@@ -3,16 +3,16 @@
 The spacing is ``dx_cl * h_a / max(1, s)**1.5`` in a window of half-width ``window * h_a`` around
 each contact line, s being the steepest film slope |h'|: the disjoining-pressure zone of a steep
 front, where h falls from a few h_a to h_a and the ridge tip turns, is a fraction of h_a wide. A
-drop at a large angle on a soft substrate (theta_Y^0 = 48 deg: s = 2 to 4) is not resolved at
-0.25 h_a: discrete states 1.3 deg apart coexist there, and Newton fails on remeshing (measured:
-at s = 2.1 the states merge below 0.11 h_a, at s = 3.9 below 0.04 h_a; the exponent 1.5 fits
-both). Fronts with s <= 1 (theta_Y^0 = 21 deg: s <= 0.8) keep dx_cl h_a. Beyond the window the
-spacing grows linearly with the distance d from it (``growth * d``), capped at ``dx_max``.
-Spacing proportional to distance resolves every scale that decays away from the contact line
-(the ridge, of width ell_ec, and the drop, of size r) with ~1/growth nodes per e-fold, without wasting nodes far away. The half-length
-of the domain is max(L_min r, r + L_ell ell_ec): in the soft regime the substrate relaxes over
-lengths of order ell_ec. Convergence criterion (docs/meso.md): theta_L changes by < 0.01 deg when
-all spacings are halved (``refined()``) and when the domain is doubled.
+drop at a large angle on a soft substrate (theta_Y^0 = 48 deg: s = 2 to 4) is not resolved at 0.25
+h_a: discrete states 1.3 deg apart coexist there, and Newton fails on remeshing (measured: at s =
+2.1 the states merge below 0.11 h_a, at s = 3.9 below 0.04 h_a; the exponent 1.5 fits both). Fronts
+with s <= 1 (theta_Y^0 = 21 deg: s <= 0.8) keep dx_cl h_a. Beyond the window the spacing grows
+linearly with the distance d from it (``growth * d``), capped at ``dx_max``. Spacing proportional
+to distance resolves every scale that decays away from the contact line (the ridge, of width
+ell_ec, and the drop, of size r) with ~1/growth nodes per e-fold, without wasting nodes far away.
+The half-length of the domain is max(L_min r, r + L_ell ell_ec): in the soft regime the substrate
+relaxes over lengths of order ell_ec. Convergence criterion (docs/meso.md): theta_L changes by <
+0.01 deg when all spacings are halved (``refined()``) and when the domain is doubled.
 """
 
 from __future__ import annotations

@@ -8,7 +8,7 @@ R; meso near 0.22, 0.66, 2.8 r.
 
 The meso drops use the default h_a = 5e-4. Their fronts are steep (|h'| = 2 to 3.5), and the
 contact-line spacing follows the slope (softwet.meso.mesh); halving all spacings moves theta_L by
-< 1e-3 deg over ell_ec = 1e-3 .. 5.
+< 1e-3 deg over ell_ec = 0.05 .. 30 (docs/meso.md).
 
 Checks: the angles reached, and the sinking. The ridge height above the far field (xi at the
 tip) is not monotone: it peaks near ell_ec / r ~ 1 and falls in the soft limit, in both models,
