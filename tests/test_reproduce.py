@@ -170,9 +170,13 @@ def _check_fig4(c: dict[str, Any]) -> None:
             t = f"{ratio_tag(ratio)}_lam{lam:g}"
             assert abs(c[f"{t}_meso_rigid_error"]) < 0.1, t
             assert abs(c[f"{t}_nh_rigid_error"]) < 0.5, t
-            assert abs(c[f"{t}_soft_diff"]) < 1.0, t
+            assert abs(c[f"{t}_soft_diff"]) < 1.5, t  # meso unbounded, NH 8R wide
+            # item 4 in the soft limit, both models on the NH's substrate
+            assert abs(c[f"{t}_soft_matched_diff"]) < 1.0, t
+            assert abs(c[f"{t}_pair_lam_in_diff"]) < 0.02 and abs(c[f"{t}_pair_lam_out_diff"]) < 0.02
             assert c[f"{t}_nh_width_decades"] > c[f"{t}_meso_width_decades"], t  # item 5
     assert c["r0.333_meso_prestretch_raises"]  # item 3
+    assert c["r3_meso_prestretch_soft_small"] and c["r3_nh_prestretch_soft_small"]
 
 
 def _check_fig1(c: dict[str, Any]) -> None:

@@ -12,6 +12,12 @@ ell_resolution = 50 give d ~ 1e-4 there (about 0.1 deg), so the rigid end is wit
 Young. 5 levels alone (ell_resolution = 0) put the stiff end tens of degrees off. The meso
 branch keeps at least 30 points (15 lost the ratio-1/3, lam_inf = 1.2 branch at ell_ec ~ 60 in
 a remesh).
+
+The soft limit depends on the substrate size once ell_ec exceeds it: the NH substrate is 8R
+wide, the meso domain of the branch grows with ell_ec. Each panel therefore also gets a "pair"
+case (softwet.reproduce.tasks.soft_limit_pair): the NH drop at the softest ell_ec and the meso
+drop on the NH's domain at the same ell_ec / r. Items 3 and 4 in the soft limit are checked on
+that common substrate; the plotted (unbounded-meso) differences are reported beside them.
 """
 
 from __future__ import annotations
@@ -65,6 +71,9 @@ def cases(quick: bool) -> list[Any]:
             out.append(Case(case_name(ratio, lam, "meso", quick), "softwet.sweep.tasks:meso_branch",
                             {"param": "ell_ec", "start": ELL_START, "stop": ELL_STOP,
                              "min_points": 30 if quick else 60, **kw}))
+            out.append(Case(case_name(ratio, lam, "pair", quick),
+                            "softwet.reproduce.tasks:soft_limit_pair",
+                            {"ell_ec": ELL_STOP, "levels": 5 if quick else 13, **kw}))
     return out
 
 
@@ -130,13 +139,27 @@ def _curve_checks(ratio: float, lam: float, curves: dict[str, tuple], quick: boo
     tol_rigid, tol_soft = AGREE_TOL[quick]
     c |= {f"{t}_rigid_diff": rigid, f"{t}_soft_diff": soft,
           f"{t}_rigid_agree": bool(abs(rigid) < tol_rigid),
-          f"{t}_soft_agree": bool(abs(soft) < tol_soft),
           f"{t}_nh_wider": bool(c[f"{t}_nh_width_decades"] > c[f"{t}_meso_width_decades"])}
     return c
 
 
-def _prestretch_checks(ratio: float, curves: dict[float, dict[str, tuple]]) -> dict[str, Any]:
-    """claims.md item 3: theta(lam 1.2) - theta(lam 1) along the common softness range."""
+def _pair_checks(ratio: float, lam: float, pair: xr.Dataset, quick: bool) -> dict[str, Any]:
+    """claims.md item 4, soft limit: both models on the NH's substrate (soft_limit_pair)."""
+    t = tag(ratio, lam)
+    v = {k: float(pair[k].values) for k in pair.data_vars}
+    diff = v["nh_theta_L_deg"] - v["meso_theta_L_deg"]
+    return {f"{t}_pair_ell_over_r": v["nh_ell_ec_over_r"], f"{t}_pair_L_over_r": v["meso_L_over_r"],
+            f"{t}_pair_nh_theta": v["nh_theta_L_deg"], f"{t}_pair_meso_theta": v["meso_theta_L_deg"],
+            f"{t}_pair_lam_in_diff": v["nh_lam_SL"] - v["meso_lam_in"],
+            f"{t}_pair_lam_out_diff": v["nh_lam_SV"] - v["meso_lam_out"],
+            f"{t}_soft_matched_diff": diff,
+            f"{t}_soft_agree": bool(abs(diff) < AGREE_TOL[quick][1])}
+
+
+def _prestretch_checks(ratio: float, curves: dict[float, dict[str, tuple]],
+                       pairs: dict[float, xr.Dataset]) -> dict[str, Any]:
+    """claims.md item 3: theta(lam 1.2) - theta(lam 1) along the common softness range; the
+    soft-limit statement on the common (NH) substrate, the unbounded-meso value beside it."""
     r = ratio_tag(ratio)
     c: dict[str, Any] = {}
     for model in ("meso", "nh"):
@@ -151,12 +174,17 @@ def _prestretch_checks(ratio: float, curves: dict[float, dict[str, tuple]]) -> d
         if ratio < 1:
             c[f"{r}_{model}_prestretch_raises"] = bool(diff.min() > 0)
         if ratio > 1:
-            c[f"{r}_{model}_prestretch_soft_small"] = bool(abs(diff[-1]) < PRESTRETCH_SOFT_SMALL)
+            key = f"{model}_theta_L_deg"
+            matched = float(pairs[1.2][key].values) - float(pairs[1.0][key].values)
+            c[f"{r}_{model}_prestretch_soft_matched_diff"] = matched
+            c[f"{r}_{model}_prestretch_soft_small"] = bool(abs(matched) < PRESTRETCH_SOFT_SMALL)
     return c
 
 
-def _draw(curves: dict[tuple[float, float], dict[str, tuple]], path: Path) -> None:
-    """Three panels as fig:transition: NH black symbols, meso red lines, open/dashed lam 1.2."""
+def _draw(curves: dict[tuple[float, float], dict[str, tuple]],
+          pairs: dict[tuple[float, float], xr.Dataset], path: Path) -> None:
+    """Three panels as fig:transition: NH black symbols, meso red lines, open/dashed lam 1.2;
+    red triangles: the meso soft limit on the NH's substrate (soft_limit_pair)."""
     from matplotlib.figure import Figure as MplFigure
 
     from softwet.plots.meso import save_figure
@@ -174,16 +202,21 @@ def _draw(curves: dict[tuple[float, float], dict[str, tuple]], path: Path) -> No
             xn, tn = curves[(ratio, lam)]["nh"]
             ax.plot(xn, tn, **MODEL_STYLE["nh"], mfc="none" if prestretched else "k",
                     label=rf"NH, $\lambda_\infty = {lam:g}$")
+            pair = pairs[(ratio, lam)]
+            ax.plot(float(pair["meso_ell_ec_over_r"]), float(pair["meso_theta_L_deg"]), ls="none",
+                    marker="^", ms=5, color="C3", mfc="none" if prestretched else "C3",
+                    label=rf"GD on the NH substrate, $\lambda_\infty = {lam:g}$")
             ax.axhline(young(ratio, lam), color="0.4", ls=":", lw=0.9)
         ax.set_xscale("log")
         ax.set(xlabel=r"$\ell_{\rm ec}/r$")
         ax.set_title(f"({'abc'[k]}) {labels[k]}, ratio {ratio:.3g}", fontsize=10, loc="left")
     axes[0].set_ylabel(r"$\theta_L$ [deg]")
-    axes[0].legend(frameon=False, fontsize=8, loc="lower left")
+    axes[0].legend(frameon=False, fontsize=7, loc="lower left")
     save_figure(fig, path.with_suffix(".pdf"))
 
 
-def _dataset(runs: dict[tuple[float, float], dict[str, xr.Dataset]], quick: bool) -> xr.Dataset:
+def _dataset(runs: dict[tuple[float, float], dict[str, xr.Dataset]],
+             pairs: dict[tuple[float, float], xr.Dataset], quick: bool) -> xr.Dataset:
     """All curves on (ratio, lam_inf, point) per model, NaN-padded (branches differ in length)."""
     data: dict[str, Any] = {}
     for model in ("nh", "meso"):
@@ -196,12 +229,16 @@ def _dataset(runs: dict[tuple[float, float], dict[str, xr.Dataset]], quick: bool
                     v = np.asarray(runs[(ratio, lam)][model][var].values, float)
                     a[i, j, : v.size] = v
             data[f"{model}_{var}"] = (("ratio", "lam_inf", f"{model}_point"), a)
+    for var in next(iter(pairs.values())).data_vars:
+        data[f"pair_{var}"] = (("ratio", "lam_inf"), np.array(
+            [[float(pairs[(r, lam)][var].values) for lam in LAMS] for r in RATIOS]))
     data["theta_Y"] = (("ratio", "lam_inf"),
                        np.array([[young(r, lam) for lam in LAMS] for r in RATIOS]))
     ds = xr.Dataset(data, coords={"ratio": list(RATIOS), "lam_inf": list(LAMS)})
     ds.attrs.update(figure="fig:transition", quick=int(quick), theta_Y0=THETA_Y0,
                     ratio_meaning="gamma_SV1 / gamma_SL1", models="nh: neo-Hookean chain, meso: "
-                    "gradient-dynamics branch (NaN pads the shorter curves)")
+                    "gradient-dynamics branch (NaN pads the shorter curves); pair_*: both models "
+                    "in the soft limit on the NH substrate (softwet.reproduce.tasks.soft_limit_pair)")
     return ds
 
 
@@ -212,16 +249,19 @@ def make(results: Any, out_dir: Path, quick: bool) -> dict[str, Any]:
     out_dir = Path(out_dir)
     runs = {(r, lam): {m: results.load(case_name(r, lam, m, quick)) for m in ("nh", "meso")}
             for r in RATIOS for lam in LAMS}
+    pairs = {k: results.load(case_name(*k, "pair", quick)) for k in runs}
     curves = {k: {m: curve(ds) for m, ds in v.items()} for k, v in runs.items()}
     checks: dict[str, Any] = {}
     for (ratio, lam), cv in curves.items():
-        checks |= _curve_checks(ratio, lam, cv, quick)
+        checks |= _curve_checks(ratio, lam, cv, quick) | _pair_checks(ratio, lam, pairs[(ratio, lam)],
+                                                                      quick)
     for ratio in (RATIOS[0], RATIOS[-1]):
-        checks |= _prestretch_checks(ratio, {lam: curves[(ratio, lam)] for lam in LAMS})
+        checks |= _prestretch_checks(ratio, {lam: curves[(ratio, lam)] for lam in LAMS},
+                                     {lam: pairs[(ratio, lam)] for lam in LAMS})
     for key in ("rigid_ok", "rigid_agree", "soft_agree", "nh_wider"):
         checks[f"all_{key}"] = all(v for k, v in checks.items() if k.endswith(key) and "_lam" in k)
-    _draw(curves, out_dir / f"{NAME}.pdf")
-    write_netcdf(_dataset(runs, quick), out_dir / f"{NAME}.nc")
+    _draw(curves, pairs, out_dir / f"{NAME}.pdf")
+    write_netcdf(_dataset(runs, pairs, quick), out_dir / f"{NAME}.nc")
     return checks
 
 
