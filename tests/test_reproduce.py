@@ -130,6 +130,20 @@ def test_resume_and_accumulated_checks(figures, tmp_path: Path) -> None:
     assert set(on_disk["figures"]) == {"fa", "fb"}
 
 
+def test_reproduce_on_a_dask_cluster(figures, tmp_path: Path) -> None:
+    # `softwet reproduce --scheduler tcp://...`: the cases run on the cluster's workers
+    distributed = pytest.importorskip("distributed")
+    figures(fake_figure("fa", [sleep("fa_nh", 1.0), sleep("fa_meso", 2.0)]))
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        res = invoke("reproduce", "all", "--scheduler", cluster.scheduler_address,
+                     "--out", str(tmp_path))
+    assert res.exit_code == 0, res.output
+    on_disk = json.loads((tmp_path / "checks.json").read_text())
+    assert on_disk["sweep"]["scheduler"] == cluster.scheduler_address
+    assert on_disk["figures"]["fa"]["checks"]["total"] == 3.0
+
+
 def test_unknown_and_missing_figures(monkeypatch: pytest.MonkeyPatch) -> None:
     with pytest.raises(ParameterError, match="figure"):
         runner.load_figure("fig99")

@@ -384,7 +384,8 @@ def _run_dask(todo: list[Case], out: str, scheduler: str | Any, tracker: _Tracke
 
         tracker.running = busy()
         tracker.show()
-        for fut in distributed.as_completed(list(futures)):
+        # the client's own loop: an address makes a client that is not the default one
+        for fut in distributed.as_completed(list(futures), loop=client.loop):
             case = futures[fut]
             try:
                 res = fut.result()
