@@ -15,7 +15,8 @@ import platform
 import time
 from pathlib import Path
 
-from softwet.reproduce.runner import FIGURE_NAMES, reproduce
+from softwet.reproduce.runner import FIGURE_NAMES, SWEEP, reproduce
+from softwet.sweep import read_index
 
 
 def run(out: Path, workers: int, quick: bool) -> dict:
@@ -23,6 +24,9 @@ def run(out: Path, workers: int, quick: bool) -> dict:
     reproduce(FIGURE_NAMES, out, quick=quick, workers=workers, progress=False)
     checks = json.loads((out / "checks.json").read_text())
     checks["wall"] = time.perf_counter() - t0
+    # each case once (fig5 and fig6 share theirs)
+    checks["case_time"] = sum(float(e["seconds"]) for e in read_index(out / SWEEP).values()
+                              if isinstance(e, dict) and e.get("seconds") is not None)
     return checks
 
 
@@ -35,10 +39,9 @@ def main(quick: bool = False, workers: tuple[int, ...] = (2, 1), out: str = "out
     print("\n| workers | sweep wall [s] | total wall [s] | case time [s] | speed-up |")
     print("|---|---|---|---|---|")
     for r in runs:
-        case_time = sum(f["timing"]["seconds"] for f in r["figures"].values())
         print(f"| {r['sweep']['workers']} | {r['sweep']['seconds']:.0f} | {r['wall']:.0f} | "
-              f"{case_time:.0f} | {base['sweep']['seconds'] / r['sweep']['seconds']:.2f} |")
-    print("\n(case time counts shared cases once per figure that uses them)")
+              f"{r['case_time']:.0f} | {base['sweep']['seconds'] / r['sweep']['seconds']:.2f} |")
+    print("\n(case time: every case once; per figure below, a shared case counts in each figure)")
     print("\n| figure | cases | case time [s] | NH [s] | meso [s] | other [s] | make [s] |")
     print("|---|---|---|---|---|---|---|")
     for name, f in runs[0]["figures"].items():
