@@ -30,9 +30,9 @@ def main(widths: tuple[float, ...] = (8.0, 16.0, 32.0, 64.0), ratio: float = 3.0
             row = {"lam_inf": lam, "W": width, **{k: float(v) for k, v in ds.data_vars.items()}}
             rows.append(row)
         free = equilibrium(ell_ec=row["nh_ell_ec_over_r"] * row["meso_r"], **kw)
+        s = free.summary()
         rows.append({"lam_inf": lam, "W": float("inf"), "meso_L_over_r": float(free.x.max() / free.r),
-                     "meso_theta_L_deg": free.theta_L_deg,
-                     "meso_lam_in": free.summary()["lam_in"], "meso_lam_out": free.summary()["lam_out"]})
+                     **{f"meso_{k}": s[k] for k in ("theta_L_deg", "lam_in", "lam_out")}})
     print(f"gamma_SV1 / gamma_SL1 = {ratio:g}, NH ell_ec = {ell_ec:g} R, {levels} levels")
     print(f"{'lam':>4} {'W/R':>5} {'L/r':>7} {'NH th':>7} {'GD th':>7} {'NH-GD':>6}  "
           f"{'NH lam_SL':>9} {'GD lam_in':>9} {'NH lam_SV':>9} {'GD lam_out':>10}")
