@@ -242,12 +242,13 @@ def soft_limit_pair(ell_ec: float = 100.0, width: float = 8.0, levels: int = 8,
     L_over_r, ell_over_r = lam_inf * width / 2 / nh["r"], ell_ec / nh["r"]
     mesh = MeshOptions(L_min=L_over_r, L_ell=_NO_ELL_GROWTH)
     r = equilibrium(ell_ec=ell_over_r * _MESO_R_SOFT, mesh=mesh, **surface_kw).r
-    meso = equilibrium(ell_ec=ell_over_r * r, mesh=mesh, **surface_kw).summary()
+    meso_res = equilibrium(ell_ec=ell_over_r * r, mesh=mesh, **surface_kw)
+    meso = meso_res.summary()
     data = {f"nh_{k}": float(nh[k]) for k in ("theta_L_deg", "r", "ell_ec_over_r", "lam_SL",
                                                "lam_SV")}
     data |= {f"meso_{k}": float(meso[k]) for k in ("theta_L_deg", "r", "ell_ec_over_r", "lam_in",
                                                    "lam_out")}
-    data["meso_L_over_r"] = float(mesh.domain_length(meso["r"], ell_over_r * r) / meso["r"])
+    data["meso_L_over_r"] = float(meso_res.x.max() / meso_res.r)  # the domain solved on
     ds = xr.Dataset({k: ((), v) for k, v in data.items()})
     ds.attrs.update(width=float(width), ell_ec=float(ell_ec), levels=int(levels),
                     seconds=time.perf_counter() - t0, **{k: float(v) for k, v in surface_kw.items()})
