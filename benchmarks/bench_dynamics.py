@@ -27,7 +27,7 @@ import time
 import numpy as np
 
 from softwet.meso.dynamics import Kinetics, MesoDynamics
-from softwet.meso.evolve import evolve
+from softwet.meso.evolution import evolve
 from softwet.meso.ida import ida_integrate
 from softwet.meso.integrate import BDF2State, StepOptions, bdf2
 from softwet.meso.params import MesoParams

@@ -45,7 +45,7 @@ def main(quick: bool = False) -> None:
     res = equilibrium(ell_ec=1e-3, gamma_SV1=1.0, lam_inf=1.2,
                       refine_opts=RefineOptions(levels=levels, max_levels=max(levels, 18)))
     print(f"\n## ell_ec = 1e-3, gamma_SV1 = 3 gamma_SL1, lam_inf = 1.2: "
-          f"{time.perf_counter() - t:.1f} s; Young {res.params.theta_Y_inf:.4f} deg\n")
+          f"{time.perf_counter() - t:.1f} s; Young {res.params.theta_Y_inf_deg:.4f} deg\n")
     print(level_table(res))
 
     ell = np.geomspace(1e-3, 1e2, 4 if quick else 11)
@@ -67,8 +67,8 @@ def main(quick: bool = False) -> None:
         for lam in (1.0, 1.2):
             t = time.perf_counter()
             r = equilibrium(ell_ec=1e-3, gamma_SV1=ratio / 3, lam_inf=lam)
-            print(f"| {ratio:.3g} | {lam} | {r.theta_L_deg:.4f} | {r.params.theta_Y_inf:.4f} | "
-                  f"{r.theta_L_deg - r.params.theta_Y_inf:+.4f} | {r.lam_SL:.4f} | {r.lam_SV:.4f} | "
+            print(f"| {ratio:.3g} | {lam} | {r.theta_L_deg:.4f} | {r.params.theta_Y_inf_deg:.4f} | "
+                  f"{r.theta_L_deg - r.params.theta_Y_inf_deg:+.4f} | {r.lam_SL:.4f} | {r.lam_SV:.4f} | "
                   f"{r.neumann_residual:.1e} | {len(r.levels) - 1} | {time.perf_counter() - t:.1f} |")
     print("\n## soft limit (ell_ec = 100) and depth doubling (ell_ec = 0.1)\n")
     print("| case | theta_L [deg] | ridge height [R] | dofs | s |\n|---|---|---|---|---|")

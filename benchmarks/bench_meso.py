@@ -14,7 +14,7 @@ from scipy.optimize import root
 
 from softwet.meso.continuation import branch
 from softwet.meso.energy import _generated
-from softwet.meso.equilibrium import cold_start, equilibrium, make_problem
+from softwet.meso.equilibria import cold_start, equilibrium, make_problem
 from softwet.meso.mesh import MeshOptions
 from softwet.meso.params import MesoParams
 from softwet.meso.problem import initial_radius

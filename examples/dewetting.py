@@ -15,7 +15,7 @@ from pathlib import Path
 
 import xarray as xr
 
-from softwet.meso.evolve import evolve, spinodal_wavelength
+from softwet.meso.evolution import evolve, spinodal_wavelength
 from softwet.meso.params import MesoParams
 from softwet.plots.dynamics import plot_coarsening
 

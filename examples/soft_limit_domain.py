@@ -13,7 +13,7 @@ Run: python examples/soft_limit_domain.py
 
 from __future__ import annotations
 
-from softwet.meso.equilibrium import equilibrium
+from softwet.meso.equilibria import equilibrium
 from softwet.reproduce.base import surface_kwargs
 from softwet.reproduce.tasks import soft_limit_pair
 

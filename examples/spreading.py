@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from softwet.meso.equilibrium import equilibrium
-from softwet.meso.evolve import evolve
+from softwet.meso.equilibria import equilibrium
+from softwet.meso.evolution import evolve
 from softwet.meso.params import MesoParams
 from softwet.plots import plot_dissipation, plot_kymograph
 from softwet.reproduce.fig7 import dissipated

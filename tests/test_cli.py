@@ -102,7 +102,7 @@ def test_no_convergence_exit_code(monkeypatch) -> None:
     def fail(**kw) -> None:
         raise ConvergenceError("Newton: no convergence", [1.0, 0.5])
 
-    monkeypatch.setattr("softwet.meso.equilibrium.equilibrium", fail)
+    monkeypatch.setattr("softwet.meso.equilibria.equilibrium", fail)
     res = invoke("meso", "equilibrium")
     assert res.exit_code == 3
     assert res.stderr.startswith("Error: Newton: no convergence")
@@ -171,12 +171,12 @@ def test_evolve_bad_input(args: list[str], text: str, tmp_path, monkeypatch) -> 
 
 
 def test_evolve_integration_error_exit_code(monkeypatch, tmp_path) -> None:
-    from softwet.meso.evolve import EvolveError
+    from softwet.meso.evolution import EvolveError
 
     def fail(**kw) -> None:
         raise EvolveError("time integration failed: step size 1e-15 below dt_min")
 
-    monkeypatch.setattr("softwet.meso.evolve.evolve", fail)
+    monkeypatch.setattr("softwet.meso.evolution.evolve", fail)
     res = invoke(*EVOLVE, "--t-end", "1", "--out", str(tmp_path / "x.nc"))
     assert res.exit_code == 3
     assert "Error: time integration failed" in res.stderr and "Traceback" not in res.output

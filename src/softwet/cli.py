@@ -212,7 +212,7 @@ def equilibrium_cmd(out: Path | None, plot: Path | None, **kw: Any) -> None:
     CONFIG is an optional TOML file whose keys (option names, e.g. ell-ec = 0.3, or grouped in
     [surface], [mesh], [solver] tables) are defaults for the options.
     """
-    from softwet.meso.equilibrium import equilibrium
+    from softwet.meso.equilibria import equilibrium
     from softwet.plots import plot_equilibrium
 
     as_json = kw.pop("json")
@@ -287,7 +287,7 @@ def run(out_dir: Path) -> None:
 
     Writes softwet-result.nc and softwet-result.png to OUT_DIR and prints the summary.
     """
-    from softwet.meso.equilibrium import equilibrium
+    from softwet.meso.equilibria import equilibrium
     from softwet.plots import plot_equilibrium
 
     with user_errors():
@@ -375,7 +375,7 @@ def evolve_cmd(out: Path, t_end: float | None, snapshots: int, times: list[float
     from tqdm import tqdm
 
     from softwet.meso.dynamics import Kinetics
-    from softwet.meso.evolve import evolve, output_times
+    from softwet.meso.evolution import evolve, output_times
 
     ctx = click.get_current_context()
     if times is not None and ctx.get_parameter_source("snapshots") is ParameterSource.COMMANDLINE:

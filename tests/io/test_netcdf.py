@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from softwet.io.netcdf import read_netcdf, write_netcdf
-from softwet.meso.equilibrium import MesoEquilibrium, equilibrium
+from softwet.meso.equilibria import MesoEquilibrium, equilibrium
 
 
 @pytest.fixture(scope="module")
@@ -48,7 +48,7 @@ def test_failed_write_leaves_no_temp_file(res: MesoEquilibrium, tmp_path, monkey
         assert src.exists()  # the data went to a temporary file first
         raise OSError("disk full")
 
-    monkeypatch.setattr("softwet.io.netcdf.os.replace", fail)
+    monkeypatch.setattr("softwet.io.files.os.replace", fail)
     with pytest.raises(OSError, match="disk full"):
         write_netcdf(res.to_xarray(), tmp_path / "eq.nc")
     assert list(tmp_path.iterdir()) == []

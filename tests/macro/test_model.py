@@ -6,14 +6,15 @@ The deep (13-level) validations are in test_validation.py (slow suite).
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import ngsolve as ng
 import numpy as np
 import pytest
 
 from softwet.errors import ConvergenceError, ParameterError
-from softwet.macro import MacroParams, NewtonOptions, RefineOptions, chain, equilibrium
-from softwet.macro.equilibrium import MacroSolver
+from softwet.macro import NEWTON, MacroParams, RefineOptions, chain, equilibrium
+from softwet.macro.equilibria import MacroSolver
 from softwet.macro.linear import drop_surface_displacement
 from softwet.macro.mesh import contact_neighbours, structured_mesh, top_nodes
 
@@ -99,7 +100,7 @@ def test_prescribed_angle_is_kept():
 def test_jacobian_matches_finite_differences():
     """The linearisation NGSolve derives (incl. the follower pressure) against central differences."""
     sol = MacroSolver(MacroParams().with_(ell_ec=0.2, gamma_SV1=1.0, lam_inf=1.2),
-                      RefineOptions(levels=0), NewtonOptions())
+                      RefineOptions(levels=0), NEWTON)
     sol.solve(0.2)
     a, vec = sol.model.form, sol.gf.vec
     rng = np.random.default_rng(1)
@@ -126,19 +127,21 @@ def test_chain_warm_starts_and_softening_lowers_the_angle():
     assert th[0] > th[1] > th[2]
     assert all(p.levels[-1].newton_iterations <= 5 for p in ch.points[1:])
     ds = ch.to_xarray()
-    assert ds.sizes["ell_ec"] == 3 and np.allclose(ds["theta_L_deg"], th)
+    assert ds.sizes["point"] == 3 and np.allclose(ds["theta_L_deg"], th)
 
 
 def test_energy_and_vtk(tmp_path):
     res = _run(1, ell_ec=0.2)
     e = res.energy_parts
-    assert res.energy == pytest.approx(e["elastic"] + e["surface_SL"] + e["surface_SV"])
+    # the excess over the flat prestretched substrate, the drop's liquid-vapour arc included
+    assert res.energy == pytest.approx(e["elastic"] + e["surface_SL"] + e["surface_SV"]
+                                       + res.energy_LV - res._solver.model.flat_energy())
     assert e["elastic"] > 0
     path = res.write_vtk(tmp_path / "nh.vtu")
     with open(path, "rb") as fh:
         assert b"UnstructuredGrid" in fh.read(4000)
     ds = res.to_xarray()
-    assert ds.attrs["theta_L_deg"] == pytest.approx(res.theta_L_deg)
+    assert float(ds["theta_L_deg"]) == pytest.approx(res.theta_L_deg)
     assert ds["grid_x"].shape == ds["grid_X"].shape
 
 
@@ -162,7 +165,7 @@ def test_too_few_levels_for_the_element_size():
 
 def test_newton_failure_raises_with_history():
     with pytest.raises(ConvergenceError) as err:
-        equilibrium(refine_opts=RefineOptions(levels=0), newton_opts=NewtonOptions(max_iter=1))
+        equilibrium(refine_opts=RefineOptions(levels=0), newton_opts=replace(NEWTON, max_iter=1))
     assert len(err.value.history) >= 2 and "residual history" in str(err.value)
 
 

@@ -21,7 +21,7 @@ RATIOS = (1 / 3, 1.0, 3.0)        # gamma_SV^1 / gamma_SL^1 of fig:transition
 def test_rigid_limit_is_young_at_the_prestretch(ratio, lam_inf):
     """claims.md item 1 at ell_ec / R = 1e-3; Neumann and eq:mueq hold at the deepest level."""
     res = equilibrium(ell_ec=1e-3, gamma_SV1=ratio / 3, lam_inf=lam_inf)
-    assert abs(res.theta_L_deg - res.params.theta_Y_inf) < 0.1
+    assert abs(res.theta_L_deg - res.params.theta_Y_inf_deg) < 0.1
     assert res.neumann_residual < 1e-3
     assert abs(res.mu_SL - res.mu_SV) < 1e-9
     assert abs(res.substrate_area_change) < 1e-8
@@ -47,7 +47,7 @@ def test_transition_spans_two_to_three_decades_and_ends_at_neumann():
     th = np.array([p.theta_L_deg for p in ch.points])
     x = np.array([p.ell_ec_over_r for p in ch.points])
     assert np.all(np.diff(th) < 0)
-    young = ch.points[0].params.theta_Y_inf
+    young = ch.points[0].params.theta_Y_inf_deg
     assert abs(th[0] - young) < 0.1
     assert th[-1] == pytest.approx(10.3, abs=0.5)
     assert all(p.neumann_residual < 1e-3 for p in ch.points)

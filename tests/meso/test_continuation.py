@@ -5,7 +5,7 @@ import pytest
 
 from softwet.errors import ParameterError
 from softwet.meso.continuation import branch
-from softwet.meso.equilibrium import equilibrium
+from softwet.meso.equilibria import equilibrium
 
 
 def test_ell_ec_branch_matches_direct_solves():
@@ -61,10 +61,10 @@ class _Parabola:
 
 def test_follow_detects_fold_and_turns_back():
     from softwet.meso.continuation import ContinuationOptions, follow
-    from softwet.meso.solver import SolverOptions
+    from softwet.solvers import NewtonOptions
 
     seen = []
-    stats = follow(_Parabola, np.ones(3), 0.0, 2.0, "t", SolverOptions(tol=1e-12),
+    stats = follow(_Parabola, np.ones(3), 0.0, 2.0, "t", NewtonOptions(tol=1e-12),
                    ContinuationOptions(ds0=0.05, ds_max=0.1),
                    on_point=lambda pr, z, t: seen.append((t, z[0])))
     # the branch z = +sqrt(1 - t) turns at t = 1 onto z = -sqrt(1 - t) and leaves [0, 2] at t < 0

@@ -5,9 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from softwet.meso.energy import NFIELD, PARAMS, MesoEnergy, banded_to_dense, lam_of, nodal_weights
+from softwet.meso.energy import NFIELD, PARAMS, MesoEnergy, banded_to_dense, lam_of
+from softwet.physics import Plane
 from softwet.meso.params import MesoParams
-from softwet.physics import SurfaceEnergies, WettingPotential
+from softwet.physics import SurfaceEnergies, VanDerWaals
 
 H_A = 0.02
 #: symmetric, asymmetric (both signs) and prestretched parameter sets
@@ -153,7 +154,7 @@ def test_flat_prestretched_state_is_solid_vapour(long_wave, name):
     length = x[-1] - x[0]
     lam = lam_of(np.zeros(x.size - 1), np.diff(y[2::3]) / np.diff(x), long_wave)
     np.testing.assert_allclose(lam, s.lam_inf, rtol=1e-13)
-    wp = WettingPotential(s, H_A)
+    wp = VanDerWaals(s, H_A)
     parts = E.parts(y, par)
     assert parts["el"] == pytest.approx(0.0, abs=1e-28)
     # sums of O(1) terms over 19 elements: round-off ~ 1e-15
@@ -223,7 +224,7 @@ def test_translation_leaves_capillary_parts_unchanged():
 
 def test_nodal_weights_are_trapezoidal():
     x = make_mesh(9, seed=7)
-    w = nodal_weights(x)
+    w = Plane().nodal_weights(x)
     assert w.sum() == pytest.approx(x[-1] - x[0], rel=1e-14)
     f = 2.0 + 3.0 * x  # trapezoid is exact for linear functions
     assert np.dot(w, f) == pytest.approx(2.0 * (x[-1] - x[0]) + 1.5 * (x[-1] ** 2 - x[0] ** 2),

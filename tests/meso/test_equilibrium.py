@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from softwet.errors import ParameterError
-from softwet.meso.equilibrium import equilibrium
+from softwet.meso.equilibria import equilibrium
 from softwet.meso.mesh import MeshOptions
 
 ASYM = [1 / 3, 1.0, 3.0]  # gamma_SV1 / gamma_SL1 (fig:transition), gamma_SL1 = gamma_SL0 = 1/3
@@ -18,11 +18,11 @@ def test_rigid_limit_is_young_at_prestretch(ratio, lam_inf):
     # claims.md item 1: theta_L = theta_Y(lam_inf) for ell_ec / r << 1
     res = equilibrium(ell_ec=1e-3, lam_inf=lam_inf, gamma_SV1=ratio / 3)
     assert res.ell_ec_over_r == pytest.approx(1e-3, rel=0.1)
-    assert abs(res.theta_L_deg - res.params.theta_Y_inf) < 0.1
+    assert abs(res.theta_L_deg - res.params.theta_Y_inf_deg) < 0.1
     # cos theta_Y(lam) = cos theta_Y0 + (gamma_SV1 - gamma_SL1) g(lam) / gamma_LV
     g = lam_inf - 1 - math.log(lam_inf)
     expect = math.degrees(math.acos(math.cos(math.radians(21.06)) + (ratio / 3 - 1 / 3) * g))
-    assert res.params.theta_Y_inf == pytest.approx(expect, abs=1e-9)
+    assert res.params.theta_Y_inf_deg == pytest.approx(expect, abs=1e-9)
 
 
 @pytest.mark.parametrize("ratio", ASYM)
@@ -31,7 +31,7 @@ def test_soft_limit_obeys_neumann(ratio, lam_inf):
     # claims.md item 2: theta_L follows Neumann's balance of the local tensions at the tip
     res = equilibrium(ell_ec=40.0, lam_inf=lam_inf, gamma_SV1=ratio / 3)
     assert res.ell_ec_over_r >= 30
-    assert abs(res.theta_L_deg - res.contact["theta_neumann_deg"]) < 0.3
+    assert abs(res.theta_L_deg - res.theta_neumann_deg) < 0.3
 
 
 def test_soft_limit_symmetric_angles_near_paper():
@@ -47,9 +47,9 @@ def test_mu_continuous_and_stretch_jump():
     sym = equilibrium(ell_ec=0.3, lam_inf=1.2)
     lo = equilibrium(ell_ec=0.3, lam_inf=1.2, gamma_SV1=1 / 9)
     hi = equilibrium(ell_ec=0.3, lam_inf=1.2, gamma_SV1=1.0)
-    assert abs(sym.contact["lam_in"] - sym.contact["lam_out"]) < 2e-3
-    assert lo.contact["lam_out"] > lo.contact["lam_in"] + 0.05
-    assert hi.contact["lam_in"] > hi.contact["lam_out"] + 0.05
+    assert abs(sym.lam_SL - sym.lam_SV) < 2e-3
+    assert lo.lam_SV > lo.lam_SL + 0.05
+    assert hi.lam_SL > hi.lam_SV + 0.05
     for res in (sym, lo, hi):
         mu = res.mu
         assert np.max(np.abs(np.diff(mu))) < 0.02 * np.max(np.abs(mu))  # no jump anywhere
@@ -82,10 +82,10 @@ def test_transition_within_a_decade():
 
 def test_full_domain_agrees_with_half_domain():
     a = equilibrium(ell_ec=0.3, lam_inf=1.2, gamma_SV1=1.0)
-    b = equilibrium(ell_ec=0.3, lam_inf=1.2, gamma_SV1=1.0, symmetric=False)
+    b = equilibrium(ell_ec=0.3, lam_inf=1.2, gamma_SV1=1.0, full_domain=True)
     assert abs(a.theta_L_deg - b.theta_L_deg) < 1e-3
     assert a.r == pytest.approx(b.r, rel=1e-5)
-    assert abs(b.geometry["x_center"]) < 1e-8
+    assert abs(b.angle["x_center"]) < 1e-8
 
 
 @pytest.mark.parametrize("ell_ec", [0.1, 3.0])

@@ -1,4 +1,4 @@
-"""Time evolution runs (softwet.meso.evolve) with IDA (the default) and BDF2: files,
+"""Time evolution runs (softwet.meso.evolution) with IDA (the default) and BDF2: files,
 conservation, energy decay, stopping, failures and resuming, initial conditions and drop
 statistics."""
 
@@ -10,19 +10,10 @@ import xarray as xr
 
 from softwet.errors import ConvergenceError, ParameterError
 from softwet.meso.dynamics import Kinetics
-from softwet.meso.evolve import (
-    FIELDS,
-    SCALARS,
-    STEPS,
-    EvolveError,
-    _single_drop_angle,
-    cap,
-    drops,
-    evolve,
-    film,
-    output_times,
-    spinodal_wavelength,
-)
+from softwet.meso.diagnostics import drops, single_drop_angle
+from softwet.meso.evolution import EvolveError, evolve, output_times
+from softwet.meso.initial import cap, film, spinodal_wavelength
+from softwet.meso.runfile import FIELDS, SCALARS, STEPS
 from softwet.meso.integrate import IntegrationError, StepOptions
 from softwet.meso.mesh import MeshOptions
 from softwet.meso.params import MesoParams
@@ -288,10 +279,10 @@ def test_periodic_drop_statistics_and_angle():
     assert size == pytest.approx(2 * 0.807, rel=0.02)
     assert drops(np.roll(h, shift), w, p.h_a, False)[0] == 2  # cut in two without periodicity
     assert drops(np.full_like(x, 3 * p.h_a), w, p.h_a, True)[0] == 0  # a film is no drop
-    th0 = _single_drop_angle(x, h, xi, p, period)
-    th1 = _single_drop_angle(x, np.roll(h, shift), xi, p, period)
+    th0 = single_drop_angle(x, h, xi, p, period)
+    th1 = single_drop_angle(x, np.roll(h, shift), xi, p, period)
     assert th1 == pytest.approx(th0, rel=1e-9)
-    assert th0[0] == pytest.approx(1.5 * p.theta_Y_inf, abs=0.2)
+    assert th0[0] == pytest.approx(1.5 * p.theta_Y_inf_deg, abs=0.2)
 
 
 @pytest.mark.parametrize("kw, name", [

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from softwet.meso.energy import NFIELD, banded_to_dense
-from softwet.meso.equilibrium import make_problem
+from softwet.meso.equilibria import make_problem
 from softwet.meso.mesh import MeshOptions
-from softwet.meso.params import MesoParams
-from softwet.meso.problem import CONTINUATION_PARAMS, MesoProblem, initial_radius
+from softwet.meso.params import CONTINUATION, MesoParams
+from softwet.meso.problem import MesoProblem, initial_radius
 from softwet.meso.solver import Bordered
 from softwet.physics import SurfaceEnergies
 
@@ -30,8 +30,8 @@ def dense(J: Bordered) -> np.ndarray:
 
 def build(name: str, symmetric: bool, seed: int = 0) -> tuple[MesoProblem, np.ndarray]:
     """Problem on a coarse mesh and a generic admissible state near the cap (a != 1, Q != 0)."""
-    params = PARAMS[name]
-    pr = make_problem(params, initial_radius(params), COARSE, symmetric)
+    params = PARAMS[name].with_(full_domain=not symmetric)
+    pr = make_problem(params, initial_radius(params), COARSE)
     rng = np.random.default_rng(seed)
     z = pr.cap_state()
     f = pr.fields(z)
@@ -120,11 +120,11 @@ def test_residual_rows(name, symmetric):
 
 
 def _rebuilt(pr: MesoProblem, params: MesoParams) -> MesoProblem:
-    return MesoProblem(params, pr.X, pr.i_pin, pr.symmetric)
+    return MesoProblem(params, pr.X, pr.i_pin)
 
 
 @pytest.mark.parametrize("name, symmetric", CASES, ids=IDS)
-@pytest.mark.parametrize("par", CONTINUATION_PARAMS)
+@pytest.mark.parametrize("par", list(CONTINUATION))
 def test_dresidual_vs_fd(name, symmetric, par):
     pr, z = build(name, symmetric)
     p = pr.params

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from softwet.errors import ParameterError
-from softwet.physics import SurfaceEnergies, WettingPotential
+from softwet.physics import SurfaceEnergies, VanDerWaals
 from softwet.physics import wetting as wt
 
 LAM = np.linspace(0.6, 2.0, 57)
@@ -22,7 +22,7 @@ def potential(case, h_a=H_A, gamma_LV=1.0):
     gSL1, gSV1, th, lam_inf = case
     s = SurfaceEnergies(gamma_LV=gamma_LV, gamma_SL0=0.6, gamma_SL1=gSL1, gamma_SV1=gSV1,
                         theta_Y0=th, lam_inf=lam_inf)
-    return WettingPotential(s, h_a)
+    return VanDerWaals(s, h_a)
 
 
 def admissible(wp, lam=LAM):
@@ -57,7 +57,7 @@ def test_adsorption_layer_is_stationary(case):
 
 def test_closed_form():
     s = SurfaceEnergies(gamma_LV=1.2, gamma_SL1=0.2, gamma_SV1=0.9, theta_Y0=40.0)
-    wp = WettingPotential(s, 2e-3)
+    wp = VanDerWaals(s, 2e-3)
     h, lam = 5e-3, 1.3
     expected = ((5 / 3) * (2e-3 / h) ** 2 - (2 / 3) * (2e-3 / h) ** 5) * (
         1.2 * (math.cos(math.radians(40.0)) - 1) + 0.7 * (lam - 1 - math.log(lam)))
@@ -142,4 +142,4 @@ def test_meso_quantities_far_from_film_are_SL(case):
 @pytest.mark.parametrize("h_a", [0.0, -1e-3, math.nan, math.inf])
 def test_rejects_bad_h_a(h_a):
     with pytest.raises(ParameterError, match="h_a"):
-        WettingPotential(SurfaceEnergies(), h_a)
+        VanDerWaals(SurfaceEnergies(), h_a)

@@ -69,7 +69,7 @@ def numeric(ds: xr.Dataset) -> dict[str, np.ndarray]:
 
 
 def test_meso_cases_through_the_pool(tmp_path: Path) -> None:
-    from softwet.meso.equilibrium import equilibrium
+    from softwet.meso.equilibria import equilibrium
 
     cases = [Case(f"ell{e}", MESO, {"ell_ec": e}) for e in (0.1, 0.3)]
     report = run_sweep(cases, tmp_path, workers=2, progress=False)

@@ -1,26 +1,31 @@
-"""NetCDF output of mesoscopic results (xarray, engine netcdf4)."""
+"""Every result as an xarray Dataset by one rule, and the one NetCDF writer and reader.
+
+The rule (CF conventions):
+
+* scalar results are variables, 0-d for one state (``result_dataset``) or on the dimension
+  ``point`` for a sequence of states (``sequence_dataset``: branches and chains), with the
+  ``long_name``, ``units`` and ``dimension`` of softwet.vocabulary;
+* parameters are attributes, bools as 0/1, None left out; solver statistics are attributes
+  prefixed ``stats_``; ``kind`` says what the file holds (meso_equilibrium, macro_equilibrium,
+  meso_branch, macro_chain, meso_evolve) and ``model`` which model made it;
+* profiles are variables on named coordinates (``x``, ``x_mid``, ``X``, ``time``, ...).
+
+``write_netcdf`` writes atomically (softwet.io.files); ``read_netcdf`` reads a whole file into
+memory, closes it and translates the names of files written before softwet.vocabulary.
+"""
 
 from __future__ import annotations
 
 import os
-import uuid
-from dataclasses import asdict
 from numbers import Number
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import xarray as xr
 
-import softwet
-
-if TYPE_CHECKING:
-    from softwet.meso.equilibrium import MesoEquilibrium
-
-_NODE = {"h": "film height", "xi": "vertical substrate displacement",
-         "u": "horizontal substrate displacement"}
-_ELEMENT = {"lam": "surface stretch", "mu": "surface-chemical potential",
-            "Upsilon": "mesoscopic surface tension"}
+from softwet import vocabulary
+from softwet.io.files import atomic_write
 
 
 def netcdf_attrs(values: dict[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -37,40 +42,81 @@ def netcdf_attrs(values: dict[str, Any], prefix: str = "") -> dict[str, Any]:
     return out
 
 
-def equilibrium_dataset(res: MesoEquilibrium) -> xr.Dataset:
-    """An equilibrium as a Dataset: node fields on ``x``, element fields on ``x_mid``, scalars."""
-    data: dict[str, Any] = {k: ("x", getattr(res, k), {"long_name": v}) for k, v in _NODE.items()}
-    data |= {k: ("x_mid", getattr(res, k), {"long_name": v}) for k, v in _ELEMENT.items()}
-    summary = res.summary()
-    data |= {k: ((), v) for k, v in summary.items()
-             if isinstance(v, Number | np.bool_)}
-    attrs = netcdf_attrs(res.params.flat())
-    attrs |= netcdf_attrs(summary["stats"], "stats_")
-    attrs |= netcdf_attrs(asdict(res.mesh), "mesh_")
-    attrs |= {"symmetric": int(res.symmetric), "softwet_version": softwet.__version__,
-              "kind": "meso_equilibrium"}
-    if res.warnings:
-        attrs["warnings"] = "; ".join(res.warnings)
-    coords = {"x": ("x", res.x, {"long_name": "position (nodes)"}),
-              "x_mid": ("x_mid", res.x_mid, {"long_name": "position (element midpoints)"})}
-    return xr.Dataset(data, coords=coords, attrs=attrs)
+def _is_scalar(v: Any) -> bool:
+    return isinstance(v, Number | np.bool_ | np.number) and not isinstance(v, complex)
 
 
-def write_netcdf(ds: xr.Dataset, path: str | os.PathLike[str]) -> Path:
-    """Write ``ds`` atomically: to a temporary file in the same directory, then os.replace."""
-    path = Path(path)
-    # a fresh name (not mkstemp) so that the file gets the usual umask permissions
-    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex}.tmp")
-    try:
-        ds.to_netcdf(tmp, engine="netcdf4")
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    return path
+def scalar_variables(scalars: dict[str, Any], dims: tuple[str, ...] = ()) -> dict[str, Any]:
+    """Variables of the scalar results (numbers only) with their vocabulary attributes."""
+    out = {}
+    for k, v in scalars.items():
+        arr = np.asarray(v)
+        if dims or _is_scalar(v):
+            out[k] = xr.Variable(dims, arr, vocabulary.attrs(k))
+    return out
+
+
+def result_dataset(kind: str, model: str, scalars: dict[str, Any], params: dict[str, Any], *,
+                   data: dict[str, Any] | None = None, coords: dict[str, Any] | None = None,
+                   stats: dict[str, Any] | None = None,
+                   attrs: dict[str, Any] | None = None) -> xr.Dataset:
+    """One state: scalars as 0-d variables, parameters as attributes, ``data`` on ``coords``."""
+    import softwet
+
+    variables = {**(data or {}), **scalar_variables(scalars)}
+    a = netcdf_attrs(params)
+    a |= netcdf_attrs(stats or {}, "stats_")
+    a |= netcdf_attrs(attrs or {})
+    a |= {"kind": kind, "model": model, "softwet_version": softwet.__version__}
+    return xr.Dataset(variables, coords=coords or {}, attrs=a)
+
+
+def sequence_dataset(kind: str, model: str, rows: list[dict[str, Any]], params: dict[str, Any],
+                     *, param: str, data: dict[str, Any] | None = None,
+                     coords: dict[str, Any] | None = None,
+                     attrs: dict[str, Any] | None = None) -> xr.Dataset:
+    """Many states along ``param``: each scalar on dimension ``point`` (the rows' keys)."""
+    import softwet
+
+    keys = [k for k in rows[0] if _is_scalar(rows[0][k])] if rows else []
+    scal = {k: np.array([row[k] for row in rows]) for k in keys}
+    variables = {**(data or {}), **scalar_variables(scal, ("point",))}
+    a = netcdf_attrs(params)
+    a |= netcdf_attrs(attrs or {})
+    a |= {"kind": kind, "model": model, "param": param, "softwet_version": softwet.__version__}
+    return xr.Dataset(variables, coords={"point": np.arange(len(rows)), **(coords or {})}, attrs=a)
+
+
+def write_netcdf(ds: xr.Dataset, path: str | os.PathLike[str], **kw: Any) -> Path:
+    """Write ``ds`` atomically (engine netcdf4; ``kw`` go to Dataset.to_netcdf)."""
+    return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4", **kw))
+
+
+def upgrade(ds: xr.Dataset) -> xr.Dataset:
+    """A Dataset of an older softwet with the names of softwet.vocabulary.
+
+    Meso files named the contact values lam_in, mu_out, ...; neo-Hookean files kept their
+    scalars in attributes. Both are translated; a current file is returned as it is.
+    """
+    renames = {old: new for old, (new, convert) in vocabulary.LEGACY.items()
+               if old in ds.data_vars and new not in ds.data_vars and convert is None}
+    if renames:
+        ds = ds.rename(renames)
+    for old, (new, convert) in vocabulary.LEGACY.items():
+        if old in ds.data_vars and new not in ds.data_vars and convert is not None:
+            ds[new] = xr.Variable(ds[old].dims, convert(ds[old].values), vocabulary.attrs(new))
+            ds = ds.drop_vars(old)
+    if ds.attrs.get("model") == "neo-Hookean" and "theta_L_deg" not in ds.data_vars:
+        a = vocabulary.upgrade(ds.attrs)
+        moved = {k: a[k] for k in vocabulary.QUANTITIES if k in a}
+        ds = ds.assign(scalar_variables(moved))
+        ds.attrs = {k: v for k, v in ds.attrs.items()
+                    if k not in moved and vocabulary.LEGACY.get(k, ("",))[0] not in moved}
+        ds.attrs.update(model="macro", kind=ds.attrs.get("kind", "macro_equilibrium"))
+    return ds
 
 
 def read_netcdf(path: str | os.PathLike[str]) -> xr.Dataset:
-    """Read a whole file into memory and close it."""
+    """Read a whole file into memory, close it, and translate legacy names (``upgrade``)."""
     with xr.open_dataset(path, engine="netcdf4") as ds:
-        return ds.load()
+        return upgrade(ds.load())

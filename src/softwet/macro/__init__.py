@@ -1,13 +1,31 @@
-"""Macroscopic neo-Hookean model (sec:twomodels): finite-strain substrate, drop traction, eq:mueq."""
+"""Macroscopic neo-Hookean model (sec:twomodels): finite-strain substrate, drop traction, eq:mueq.
 
+The public API: ``equilibrium``, ``chain``, ``MacroSolver`` (the warm-start state: ``run_levels``,
+``step_to``, ``result``), ``MacroParams``, ``RefineOptions``, ``NewtonOptions`` and the model's
+default ``NEWTON``. NGSolve is imported on first use of any of them, not with this package.
+"""
+
+import importlib
 import os
+from typing import Any
 
 # NGSolve's bundled OpenBLAS is read when ngsolve loads: on few cores its threads slow the sparse
 # direct solver down (measured 1.6x on 2 cores, docs/macro.md). The user's own setting wins.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from softwet.macro.equilibrium import MacroChain, MacroEquilibrium, chain, equilibrium  # noqa: E402
-from softwet.macro.params import MacroParams, NewtonOptions, RefineOptions  # noqa: E402
+_EXPORTS = {"MacroChain": "equilibria", "MacroEquilibrium": "equilibria",
+            "MacroSolver": "equilibria", "LevelStats": "equilibria", "chain": "equilibria",
+            "equilibrium": "equilibria", "MacroParams": "params", "RefineOptions": "params",
+            "NEWTON": "params"}
 
-__all__ = ["MacroChain", "MacroEquilibrium", "MacroParams", "NewtonOptions", "RefineOptions",
-           "chain", "equilibrium"]
+__all__ = [*_EXPORTS, "NewtonOptions"]
+
+
+def __getattr__(name: str) -> Any:
+    if name == "NewtonOptions":
+        from softwet.solvers import NewtonOptions
+
+        return NewtonOptions
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(f"softwet.macro.{_EXPORTS[name]}"), name)
+    raise AttributeError(f"module 'softwet.macro' has no attribute {name!r}")

@@ -35,21 +35,31 @@ def surface_tangent(u: Any) -> Any:
     return (ng.Id(2) + ng.Grad(u).Trace()) * ng.CF((1.0, 0.0))
 
 
+def weighted(expr: Any, factor: Any) -> Any:
+    """expr times a geometry factor (none in the plane, where the factor is 1)."""
+    return expr if isinstance(factor, int) and factor == 1 else expr * factor
+
+
 def energy_densities(u: Any, p: Any, params: MacroParams, G: Any,
                      gamma_SV1: Any = None) -> tuple[Any, Any, Any]:
-    """Densities of eq:Echi: bulk W(F) with pressure multiplier, lam gamma_SL, lam gamma_SV.
+    """Densities of eq:Echi per reference measure: bulk W(F) with the pressure multiplier, and
+    the surface energies J gamma_SL(J), J gamma_SV(J) with J the area stretch.
 
-    W = G/2 (tr F F^T - 2) - p (det F - 1) (plane-strain incompressible neo-Hookean); the surface
-    terms are energies per reference length, lam = |r'| (eq:stretch, eq:rheology).
+    W = G/2 (I_1 - 3) - p (det F - 1) (incompressible neo-Hookean; in the plane, plane strain:
+    G/2 (tr F F^T - 2) - p (det F - 1)); in the plane J = lam = |r'| (eq:stretch, eq:rheology).
+    The geometry supplies the invariants and the area stretch (softwet.physics.geometry).
     """
-    s = params.surface
+    s, geom = params.surface, params.geom
     F = ng.Id(2) + ng.Grad(u)
-    W = G / 2 * (ng.InnerProduct(F, F) - 2) - p * (ng.Det(F) - 1)
-    lam = ng.Norm(surface_tangent(u))
+    X, x = ng.x, ng.x + u[0]
+    I1_minus_3, det = geom.bulk_invariants(F, X, x, ng)
+    W = G / 2 * I1_minus_3 - p * (det - 1)
+    lam = geom.area_stretch(ng.Norm(surface_tangent(u)), X, x, ng)
     e_wet = lam * gamma(lam, s.gamma_SL0, s.gamma_SL1, xp=ng)
     g1 = s.gamma_SV1 if gamma_SV1 is None else gamma_SV1
     e_dry = lam * gamma(lam, s.gamma_SV0_value, g1, xp=ng)
-    return W, e_wet, e_dry
+    m = geom.measure(X, ng)
+    return weighted(W, m), weighted(e_wet, m), weighted(e_dry, m)
 
 
 def extraction_weight(d: Any, inside: bool, R: float = 1.0) -> Any:
@@ -95,12 +105,18 @@ class MacroModel:
         a += ng.Variation(W * ng.dx)
         a += ng.Variation(e_wet * ng.ds("wet"))
         a += ng.Variation(e_dry * ng.ds("dry"))
-        # eq:work: Laplace pressure along the current normal, lam n = (-y', x')
-        a += gLV * ng.sin(th) / r * (-rp[1] * v[0] + rp[0] * v[1]) * ng.ds("wet")
-        a += -gLV * ng.InnerProduct(ng.CF((-ng.cos(th), ng.sin(th))), v) * clR
+        # eq:work: Laplace pressure along the current normal, lam n = (-y', x'), on the current
+        # area; the contact-line pull gamma_LV t along the current contact line
+        geom = prm.geom
+        dP = geom.laplace_pressure(gLV, r, th, ng)
+        area = geom.measure(ng.x + u[0], ng)
+        a += weighted(dP * (-rp[1] * v[0] + rp[0] * v[1]), area) * ng.ds("wet")
+        line = geom.measure(r, ng)
+        a += weighted(-gLV * ng.InnerProduct(ng.CF((-ng.cos(th), ng.sin(th))), v), line) * clR
         if prm.full_domain:
             clL = point(definedon=self.mesh.BBoundaries("clL"))
-            a += -gLV * ng.InnerProduct(ng.CF((ng.cos(th), ng.sin(th))), v) * clL
+            a += weighted(-gLV * ng.InnerProduct(ng.CF((ng.cos(th), ng.sin(th))), v),
+                          line) * clL
         a += (r - (ng.x + u[0])) * tr * clR
         w_i, w_o = extraction_weight(self.d_in, True), extraction_weight(self.d_out, False)
         ds_wet, ds_dry = ng.ds("wet", bonus_intorder=2), ng.ds("dry", bonus_intorder=2)
@@ -132,7 +148,7 @@ class MacroModel:
         comps = gf.components
         comps[0].Set(ng.CF(((lam - 1) * ng.x, (1 / lam - 1) * ng.y)))
         comps[1].Set(self.G.Get() / lam**2)
-        theta = self.params.prescribed_angle or self.params.theta_Y_inf
+        theta = self.params.prescribed_angle or self.params.theta_Y_inf_deg
         for k, val in enumerate([math.radians(theta), lam, lam, 0.0, lam, 0.0]):
             comps[2 + k].vec[0] = val
 
@@ -148,5 +164,21 @@ class MacroModel:
         el = mirror * ng.Integrate(W, mesh, order=2 * self.order)
         wet = mirror * ng.Integrate(e_wet, mesh, definedon=mesh.Boundaries("wet"), order=8)
         dry = mirror * ng.Integrate(e_dry, mesh, definedon=mesh.Boundaries("dry"), order=8)
-        area = mirror * ng.Integrate(ng.Det(ng.Id(2) + ng.Grad(u)), mesh, order=2 * self.order)
+        geom = self.params.geom
+        det = geom.bulk_invariants(ng.Id(2) + ng.Grad(u), ng.x, ng.x + u[0], ng)[1]
+        area = mirror * ng.Integrate(weighted(det, geom.measure(ng.x, ng)), mesh,
+                                     order=2 * self.order)
         return {"elastic": el, "surface_SL": wet, "surface_SV": dry, "area": area}
+
+    def flat_energy(self) -> float:
+        """Energy of the flat prestretched substrate without drop (the whole surface dry), by the
+        same quadrature as ``energy``: the reference of the excess energy."""
+        gf = ng.GridFunction(self.fes)
+        self.homogeneous_state(gf)
+        u, p = gf.components[0], gf.components[1]
+        W, _, e_dry = energy_densities(u, p, self.params, self.params.G)
+        mesh = self.mesh
+        mirror = 1.0 if self.params.full_domain else 2.0
+        el = ng.Integrate(W, mesh, order=2 * self.order)
+        dry = ng.Integrate(e_dry, mesh, definedon=mesh.Boundaries("wet|dry"), order=8)
+        return mirror * (el + dry)

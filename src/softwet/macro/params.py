@@ -7,7 +7,12 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 from softwet.errors import ParameterError
-from softwet.physics import SurfaceEnergies
+from softwet.parameters import check, param
+from softwet.physics import GEOMETRIES, Geometry, SurfaceEnergies, geometry
+from softwet.solvers import NewtonOptions
+
+#: the default Newton options of the neo-Hookean model (Euclidean norm of the FE residual)
+NEWTON = NewtonOptions(tol=1e-10, max_iter=25, min_damping=1.0 / 64)
 
 
 @dataclass(frozen=True)
@@ -22,28 +27,31 @@ class MacroParams:
     """
 
     surface: SurfaceEnergies = field(default_factory=SurfaceEnergies)
-    ell_ec: float = 0.1
-    width: float = 8.0
-    depth: float = 8.0
-    full_domain: bool = False
-    prescribed_angle: float | None = None
+    ell_ec: float = param(0.1, "elastocapillary length gamma_LV / G [R]", lo=0, lo_open=True,
+                          why="ell_ec = gamma_LV / G needs a positive shear modulus G")
+    width: float = param(8.0, "width of the reference substrate [R]; the contact lines sit at "
+                         "X = +-R", lo=2, lo_open=True,
+                         why="the contact lines X = +-R must lie inside the substrate")
+    depth: float = param(8.0, "depth of the reference substrate [R]", lo=0, lo_open=True)
+    full_domain: bool = param(False, "solve on the whole substrate (default: half domain, "
+                              "mirror symmetry)")
+    prescribed_angle: float | None = param(
+        None, "fix the liquid angle [deg] instead of mu_SV = mu_SL (eq:mueq); needed with "
+        "constant surface energies", lo=0, hi=180, lo_open=True, hi_open=True)
+    geometry: str = param("plane", "geometry of the drop", choices=tuple(GEOMETRIES))
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.ell_ec) and self.ell_ec > 0):
-            raise ParameterError("ell_ec", self.ell_ec, "a finite value > 0",
-                                 "ell_ec = gamma_LV / G needs a positive shear modulus G")
-        if not (math.isfinite(self.width) and self.width > 2.0):
-            raise ParameterError("width", self.width, "width > 2 (units of R)",
-                                 "the contact lines X = +-R must lie inside the substrate")
-        if not (math.isfinite(self.depth) and self.depth > 0):
-            raise ParameterError("depth", self.depth, "a finite value > 0 (units of R)")
-        a = self.prescribed_angle
-        if a is not None and not (math.isfinite(a) and 0 < a < 180):
-            raise ParameterError("prescribed_angle", a, "0 < angle < 180 degrees")
-        if a is None and self.surface.gamma_SL1 == 0 and self.surface.gamma_SV1 == 0:
-            raise ParameterError("prescribed_angle", a, "an angle in degrees",
+        check(self)
+        if (self.prescribed_angle is None and self.surface.gamma_SL1 == 0
+                and self.surface.gamma_SV1 == 0):
+            raise ParameterError("prescribed_angle", None, "an angle in degrees",
                                  "with constant surface energies mu vanishes and eq:mueq "
                                  "cannot fix theta_L")
+
+    @property
+    def geom(self) -> Geometry:
+        """The Geometry object (softwet.physics.geometry)."""
+        return geometry(self.geometry)
 
     @property
     def G(self) -> float:
@@ -51,9 +59,9 @@ class MacroParams:
         return self.surface.gamma_LV / self.ell_ec
 
     @property
-    def theta_Y_inf(self) -> float:
+    def theta_Y_inf_deg(self) -> float:
         """Young's angle (deg) at the prestretch: the rigid limit (claims.md item 1)."""
-        return float(self.surface.theta_Y(self.surface.lam_inf))
+        return self.surface.theta_Y_inf_deg
 
     def with_(self, **changes: Any) -> MacroParams:
         """A copy with fields changed; SurfaceEnergies fields may be given directly."""
@@ -71,9 +79,8 @@ class MacroParams:
                 "gamma_SV0": s.gamma_SV0_value, "gamma_SV1": s.gamma_SV1,
                 "theta_Y0": s.theta_Y0_deg, "lam_inf": s.lam_inf, "ell_ec": self.ell_ec,
                 "G": self.G, "width": self.width, "depth": self.depth,
-                "full_domain": int(self.full_domain),
-                "prescribed_angle": -1.0 if self.prescribed_angle is None
-                else float(self.prescribed_angle)}
+                "full_domain": self.full_domain, "prescribed_angle": self.prescribed_angle,
+                "geometry": self.geometry}
 
 
 @dataclass(frozen=True)
@@ -90,26 +97,23 @@ class RefineOptions:
     d <= ell_ec / ``ell_resolution``, up to ``max_levels``.
     """
 
-    levels: int = 13
-    fraction: float = 0.15
-    nx: int = 48
-    min_element: float | None = None
-    ell_resolution: float = 500.0
-    max_levels: int = 18
+    levels: int = param(13, "adaptive refinement levels after the start mesh (each halves the "
+                        "smallest elements)", lo=0, hi=30)
+    fraction: float = param(0.15, "refine the elements whose indicator exceeds FRACTION times "
+                            "the largest", lo=0, hi=1, lo_open=True, hi_open=True)
+    nx: int = param(48, "start-mesh elements across the width", lo=4, hi=2000)
+    min_element: float | None = param(None, "element size [R] the levels must reach (too few "
+                                      "levels is an error)", lo=0, lo_open=True)
+    ell_resolution: float = param(500.0, "add levels (up to --max-levels) until the "
+                                  "contact-line elements are ell_ec / ELL_RESOLUTION (0: "
+                                  "exactly --levels)", lo=0)
+    max_levels: int = param(18, "most levels the ell_ec resolution may add", lo=0, hi=30)
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.levels, int) and 0 <= self.levels <= 30):
-            raise ParameterError("levels", self.levels, "an integer 0 <= levels <= 30")
-        if not (math.isfinite(self.fraction) and 0 < self.fraction < 1):
-            raise ParameterError("fraction", self.fraction, "0 < fraction < 1")
-        if not (isinstance(self.nx, int) and 4 <= self.nx <= 2000):
-            raise ParameterError("nx", self.nx, "an integer 4 <= nx <= 2000")
-        if not (math.isfinite(self.ell_resolution) and self.ell_resolution >= 0):
-            raise ParameterError("ell_resolution", self.ell_resolution, "a value >= 0 (0: off)")
-        if not (isinstance(self.max_levels, int) and self.max_levels >= self.levels):
-            raise ParameterError("max_levels", self.max_levels, f"an integer >= levels = {self.levels}")
-        if self.min_element is not None and not (self.min_element > 0):
-            raise ParameterError("min_element", self.min_element, "a value > 0")
+        check(self)
+        if self.max_levels < self.levels:
+            raise ParameterError("max_levels", self.max_levels,
+                                 f"an integer >= levels = {self.levels}")
 
     def check_resolution(self, width: float) -> None:
         """Refuse a level count that cannot reach ``min_element``."""
@@ -121,23 +125,3 @@ class RefineOptions:
             raise ParameterError("levels", self.levels, f"levels >= {need}",
                                  f"elements of {self.min_element:g} R from {h0:.3g} R start "
                                  "elements need that many halvings")
-
-
-@dataclass(frozen=True)
-class NewtonOptions:
-    """Newton's method with a backtracking line search on the residual norm (SUNDIALS-style)."""
-
-    tol: float = 1e-10
-    max_iter: int = 25
-    min_step: float = 1.0 / 64
-    max_substeps: int = 12
-
-    def __post_init__(self) -> None:
-        if not (math.isfinite(self.tol) and 0 < self.tol < 1e-2):
-            raise ParameterError("tol", self.tol, "0 < tol < 1e-2")
-        if not (isinstance(self.max_iter, int) and self.max_iter >= 1):
-            raise ParameterError("max_iter", self.max_iter, "an integer >= 1")
-        if not (0 < self.min_step <= 1):
-            raise ParameterError("min_step", self.min_step, "0 < min_step <= 1")
-        if not (isinstance(self.max_substeps, int) and self.max_substeps >= 0):
-            raise ParameterError("max_substeps", self.max_substeps, "an integer >= 0")

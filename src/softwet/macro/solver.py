@@ -9,24 +9,13 @@ and the scalars are eliminated through their 6 x 6 Schur complement.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
 
 import ngsolve as ng
 import numpy as np
 
 from softwet.errors import ConvergenceError
 from softwet.macro.model import MacroModel
-from softwet.macro.params import NewtonOptions
-
-
-@dataclass
-class NewtonStats:
-    """What one Newton solve did: iterations, residual history, line-search cuts, seconds."""
-
-    iterations: int = 0
-    residuals: list[float] = field(default_factory=list)
-    step_cuts: int = 0
-    seconds: float = 0.0
+from softwet.solvers import NewtonOptions, NewtonStats
 
 
 def _numpy(vec: ng.BaseVector) -> np.ndarray:
@@ -114,22 +103,24 @@ def newton(model: MacroModel, gf: ng.GridFunction, opts: NewtonOptions, label: s
         a.AssembleLinearization(gf.vec)
         dz = BorderedSolver(a.mat, free, nums).solve(r)
         x0 = _numpy(gf.vec).copy()
-        if np.max(np.abs(dz)) < 1e-13 * (1 + np.max(np.abs(x0))) and rn < 1e3 * opts.tol:
+        if np.max(np.abs(dz)) < 1e-13 * (1 + np.max(np.abs(x0))) and rn < opts.floor * opts.tol:
             break   # the residual sits at its round-off floor
         alpha = 1.0
         while True:
             _numpy(trial)[:] = x0 - alpha * dz
             r_new, rn_new = residual(trial)
-            if rn_new < (1 - 1e-4 * alpha) * rn or rn_new < opts.tol:
+            if rn_new < (1 - opts.armijo * alpha) * rn or rn_new < opts.tol:
                 break
             alpha /= 2
-            stats.step_cuts += 1
-            if alpha < opts.min_step:
+            stats.backtracks += 1
+            if alpha < opts.min_damping:
                 raise ConvergenceError(f"Newton{label}: line search failed at iteration "
                                        f"{stats.iterations}", stats.residuals + [rn_new])
         _numpy(gf.vec)[:] = _numpy(trial)
         r, rn = r_new, rn_new
         stats.iterations += 1
+        stats.linear_solves += 1
         stats.residuals.append(rn)
     stats.seconds = time.perf_counter() - t0
+    stats.converged = True
     return stats

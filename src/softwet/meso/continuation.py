@@ -27,24 +27,20 @@ import numpy as np
 import xarray as xr
 
 from softwet.errors import ConvergenceError, ParameterError
-from softwet.io.netcdf import netcdf_attrs
-from softwet.meso.equilibrium import State, adapt, full_fields, initial_state, result_from_state
+from softwet.io.netcdf import sequence_dataset
+from softwet.meso.equilibria import (
+    NEWTON,
+    State,
+    adapt,
+    full_fields,
+    initial_state,
+    result_from_state,
+)
 from softwet.meso.mesh import MeshOptions
-from softwet.meso.params import MesoParams
-from softwet.meso.problem import CONTINUATION_PARAMS, MesoProblem
-from softwet.meso.solver import SolverOptions, SolverStats, _norms, newton
-
-SCALARS = ("theta_L_deg", "r", "ell_ec_over_r", "ridge_height", "xi_integral", "energy",
-           "pressure", "volume", "theta_max_slope_deg", "theta_Y_inf_deg", "lam_in", "lam_out",
-           "mu_in", "mu_out", "theta_neumann_deg", "lam_min", "lam_max")
-
-
-def _to_t(name: str, value: float) -> float:
-    return math.log(value) if name == "ell_ec" else value
-
-
-def _from_t(name: str, t: float) -> float:
-    return math.exp(t) if name == "ell_ec" else t
+from softwet.meso.params import CONTINUATION, MesoParams
+from softwet.meso.problem import MesoProblem
+from softwet.meso.solver import _norms, newton
+from softwet.solvers import NewtonOptions, NewtonStats
 
 
 @dataclass(frozen=True)
@@ -101,7 +97,7 @@ def _tangent(pr: Any, z: np.ndarray, name: str, prev: tuple | None) -> tuple:
 
 
 def _correct(family: Callable[[float], Any], name: str, zp: np.ndarray, tp: float, tau: tuple,
-             solver: SolverOptions, max_iter: int) -> tuple[np.ndarray, float, int]:
+             solver: NewtonOptions, max_iter: int) -> tuple[np.ndarray, float, int]:
     """Newton on G(z, t) = 0 with the arclength condition tau . ((z, t) - (zp, tp)) = 0."""
     z, t = zp.copy(), tp
     wz = 1.0 / z.size
@@ -131,7 +127,7 @@ Adapt = Callable[[Callable[[float], Any], np.ndarray, float], tuple]
 
 
 def follow(family: Callable[[float], Any], z: np.ndarray, t0: float, t1: float, name: str,
-           solver: SolverOptions, opts: ContinuationOptions, *, adapt: Adapt | None = None,
+           solver: NewtonOptions, opts: ContinuationOptions, *, adapt: Adapt | None = None,
            on_point: Callable[[Any, np.ndarray, float], None] | None = None) -> BranchStats:
     """Follow the solutions of family(t).residual(z) = 0 from the solution z at t0 towards t1.
 
@@ -206,9 +202,9 @@ def follow(family: Callable[[float], Any], z: np.ndarray, t0: float, t1: float, 
 
 def branch(params: MesoParams | None = None, param: str = "ell_ec", start: float | None = None,
            stop: float | None = None, *, max_step: float | None = None, min_points: int = 0,
-           mesh: MeshOptions | None = None, solver: SolverOptions | None = None,
-           options: ContinuationOptions | None = None, symmetric: bool = True,
-           n_profiles: int = 8, progress: Callable[[float, dict], Any] | None = None,
+           mesh: MeshOptions | None = None, solver: NewtonOptions | None = None,
+           options: ContinuationOptions | None = None, n_profiles: int = 8,
+           progress: Callable[[float, dict], Any] | None = None,
            **changes: Any) -> xr.Dataset:
     """Follow equilibria from ``param = start`` to ``stop``; returns an xarray Dataset.
 
@@ -218,15 +214,16 @@ def branch(params: MesoParams | None = None, param: str = "ell_ec", start: float
     grid ``x_profile``); attributes hold the parameters, the solver statistics, fold points and
     why the branch stopped (if it did not reach ``stop``).
     """
-    if param not in CONTINUATION_PARAMS:
-        raise ParameterError("param", param, f"one of {CONTINUATION_PARAMS}")
+    if param not in CONTINUATION:
+        raise ParameterError("param", param, "one of " + ", ".join(CONTINUATION))
+    cp = CONTINUATION[param]
     params = (params or MesoParams()).with_(**changes)
-    mesh, solver = mesh or MeshOptions(), solver or SolverOptions()
+    mesh, solver = mesh or MeshOptions(), solver or NEWTON
     start = params.flat()[param] if start is None else start
     if stop is None:
         raise ParameterError("stop", stop, "a parameter value")
     params = params.with_(**{param: start})
-    t0, t1 = _to_t(param, start), _to_t(param, stop)
+    t0, t1 = cp.to_t(start), cp.to_t(stop)
     if t0 == t1:
         raise ParameterError("stop", stop, f"a value different from start = {start}")
     if min_points and max_step is None:
@@ -235,54 +232,49 @@ def branch(params: MesoParams | None = None, param: str = "ell_ec", start: float
                                           ds0=min(0.05, max_step or 0.05), max_step=max_step)
 
     def family_on(pr: MesoProblem) -> Callable[[float], MesoProblem]:
-        return lambda t: MesoProblem(params.with_(**{param: _from_t(param, t)}), pr.X,
-                                     pr.i_pin, pr.symmetric)
+        return lambda t: MesoProblem(params.with_(**{param: cp.from_t(t)}), pr.X, pr.i_pin)
 
     def remesh(family: Callable, z: np.ndarray, t: float) -> tuple:
         pr = family(t)
-        new = adapt(State(pr, z, SolverStats()), mesh, solver)
+        new = adapt(State(pr, z, NewtonStats()), mesh, solver)
         changed = new.problem.X is not pr.X
         return (family_on(new.problem) if changed else family), new.z, changed
 
     records, fields = [], []
 
     def on_point(pr: MesoProblem, z: np.ndarray, t: float) -> None:
-        summary = result_from_state(State(pr, z, SolverStats()), mesh).summary()
-        row = {k: summary[k] for k in SCALARS}
-        row[param] = _from_t(param, t)
+        row = dict(result_from_state(State(pr, z, NewtonStats()), mesh).scalars)
+        row[param] = cp.from_t(t)
         records.append(row)
         fields.append(full_fields(pr, z))
         if progress is not None:
             progress(min(abs(t - t0) / abs(t1 - t0), 1.0), row)
 
-    state = initial_state(params, mesh, solver, symmetric)
+    state = initial_state(params, mesh, solver)
     stats = follow(family_on(state.problem), state.z, t0, t1, param, solver, opts,
                    adapt=remesh, on_point=on_point)
-    stats.folds = [_from_t(param, t) for t in stats.folds]
+    stats.folds = [cp.from_t(t) for t in stats.folds]
     return _dataset(params, param, records, fields, n_profiles, stats)
 
 
 def _dataset(params: MesoParams, param: str, records: list[dict], fields: list[tuple],
              n_profiles: int, stats: BranchStats) -> xr.Dataset:
-    data = {k: ("point", np.array([r[k] for r in records], dtype=float))
-            for k in (*SCALARS, param)}
-    ds = xr.Dataset(data, coords={"point": np.arange(len(records))})
+    """The branch by the one rule (softwet.io.netcdf.sequence_dataset): scalars on ``point``,
+    ``n_profiles`` profiles h, xi, u on a common grid ``x_profile``."""
+    data, coords = {}, {}
     n_profiles = min(n_profiles, len(records))
     if n_profiles:
         idx = np.unique(np.linspace(0, len(records) - 1, n_profiles).round().astype(int))
         rmax = max(r["r"] for r in records)
         grid = np.linspace(-2 * rmax, 2 * rmax, 2001)
-        prof = {k: np.array([np.interp(grid, fields[i][0], fields[i][j]) for i in idx])
-                for j, k in ((1, "h"), (2, "xi"), (3, "u"))}
-        ds = ds.assign_coords(profile=np.arange(idx.size), x_profile=grid)
-        ds["profile_point"] = ("profile", idx)
-        for k, v in prof.items():
-            ds[k] = (("profile", "x_profile"), v)
-    attrs = netcdf_attrs(params.flat())
-    attrs.update(kind="meso_branch", param=param, points=stats.points,
-                 steps_rejected=stats.steps_rejected,
-                 corrector_iterations=stats.corrector_iterations, remeshes=stats.remeshes,
-                 folds=np.array(stats.folds, dtype=float), seconds=stats.seconds,
-                 stopped=stats.stopped)
-    ds.attrs.update(attrs)
-    return ds
+        coords = {"profile": np.arange(idx.size), "x_profile": grid}
+        data["profile_point"] = ("profile", idx)
+        for j, k in ((1, "h"), (2, "xi"), (3, "u")):
+            data[k] = (("profile", "x_profile"),
+                       np.array([np.interp(grid, fields[i][0], fields[i][j]) for i in idx]))
+    attrs = {"points": stats.points, "steps_rejected": stats.steps_rejected,
+             "corrector_iterations": stats.corrector_iterations, "remeshes": stats.remeshes,
+             "folds": np.array(stats.folds, dtype=float), "seconds": stats.seconds,
+             "stopped": stats.stopped}
+    return sequence_dataset("meso_branch", "meso", records, params.flat(), param=param,
+                            data=data, coords=coords, attrs=attrs)

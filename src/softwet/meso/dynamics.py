@@ -20,7 +20,6 @@ n-1 to node 0 across the period; u = u'_inf x + v with v periodic.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -30,8 +29,9 @@ import scipy.sparse.linalg as spla
 from scipy.linalg.lapack import dgbtrf, dgbtrs
 
 from softwet.errors import ParameterError
-from softwet.meso.energy import NFIELD, MesoEnergy, nodal_weights
+from softwet.meso.energy import NFIELD, MesoEnergy
 from softwet.meso.params import MesoParams
+from softwet.parameters import check, param
 
 NDYN = 4  # h, xi, v, p per node
 
@@ -40,14 +40,13 @@ NDYN = 4  # h, xi, v, p per node
 class Kinetics:
     """Liquid viscosity eta (mobility h^3 / (3 eta)) and substrate friction zeta."""
 
-    eta: float = 1.0
-    zeta: float = 1.0
+    eta: float = param(1.0, "liquid viscosity eta: mobility h^3 / (3 eta) (eq:graddyn1)", lo=0,
+                       lo_open=True)
+    zeta: float = param(1.0, "substrate friction zeta (eq:graddyn2, eq:graddyn3)", lo=0,
+                        lo_open=True)
 
     def __post_init__(self) -> None:
-        for name in ("eta", "zeta"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v > 0):
-                raise ParameterError(name, v, "a finite value > 0")
+        check(self)
 
 
 class BandedLU:
@@ -88,9 +87,9 @@ class MesoDynamics:
         else:
             xe = self.x
             self.node = np.arange(self.n)
-        self.energy = MesoEnergy(xe, params.long_wave)
+        self.energy = MesoEnergy.of(xe, params)
         self.par = params.energy_params()
-        w = nodal_weights(xe)
+        w = params.geom.nodal_weights(xe)
         self.w = np.bincount(self.node, weights=w, minlength=self.n)
         self.dx = np.diff(xe)
         self.du = params.surface.du_inf

@@ -10,7 +10,8 @@ with m(z) = sqrt(1 + z^2) (full curvature) or m(z) = 1 + z^2/2 (long wave, app-l
 Discretisation: h, xi, u piecewise linear on a 1D mesh. Slopes and lam are constant per element;
 f is integrated with the trapezoidal rule inside each element and the Winkler term with nodal
 (lumped) quadrature, the same weights that define the liquid volume. The element density phi and
-the nodal density psi are sympy expressions built from softwet.physics; their gradients,
+the nodal density psi are sympy expressions built from softwet.physics (the surface energies,
+the wetting potential's ``density`` and the geometry's measure and stretch); their gradients,
 Hessians and parameter derivatives are generated symbolically, so the discrete equations are the
 exact derivatives of this one discrete energy (eq:varimeso-h .. eq:varimeso-u in the continuum).
 Degrees of freedom are interleaved per node, (h_i, xi_i, u_i), so the Hessian is banded (5, 5).
@@ -25,10 +26,14 @@ from typing import Any
 import numpy as np
 import sympy as sp
 
-from softwet.physics import surface, wetting
+from softwet.meso.params import PHYSICAL, energy_parameters
+from softwet.physics import POTENTIALS, Geometry, Plane, surface
 
-#: Parameters of the discrete energy, in the order the generated functions take them.
-PARAMS = ("gamma_LV", "gamma_SL0", "gamma_SL1", "dgamma1", "cos_theta_Y0", "h_a", "kappa", "du_inf")
+PLANE = Plane()
+
+#: Parameters of the discrete energy (softwet.meso.params.energy_parameters), in the order the
+#: generated functions take them.
+PARAMS = tuple(energy_parameters(dict.fromkeys(PHYSICAL, 1.0)))
 NFIELD = 3
 BANDS = (2 * NFIELD - 1, 2 * NFIELD - 1)  # lower and upper bandwidth of the Hessian
 
@@ -41,20 +46,22 @@ def _metric(z: Any, long_wave: bool) -> Any:
     return 1 + z**2 / 2 if long_wave else sp.sqrt(1 + z**2)
 
 
-def _densities(long_wave: bool) -> tuple[dict, sp.Expr]:
+def _densities(long_wave: bool, geom: Geometry, potential: str) -> tuple[dict, sp.Expr]:
     """Element density parts (per unit length) and the nodal Winkler density."""
     p, q, v, hA, hB = _ELOC
     xi, u, x = _NLOC
-    gLV, gSL0, gSL1, dg1, c0, h_a, kappa, du_inf = _PSYM
+    P = dict(zip(PARAMS, _PSYM, strict=True))
     mq = _metric(q, long_wave)
-    lam = mq / (1 - v)  # eq:stretch (eq:stretch-approx in the long-wave version)
-    fbar = (wetting.f(hA, lam, h_a, gLV, c0, dg1, sp) + wetting.f(hB, lam, h_a, gLV, c0, dg1, sp)) / 2
+    # eq:stretch (eq:stretch-approx in the long-wave version); the geometry's area stretch
+    lam = geom.area_stretch(mq / (1 - v), None, None, sp)
+    f = POTENTIALS[potential].density
+    fbar = (f(hA, lam, P, sp) + f(hB, lam, P, sp)) / 2
     parts = {
-        "LV": gLV * _metric(p + q, long_wave),
-        "SL": mq * surface.gamma(lam, gSL0, gSL1, sp),
-        "wet": mq * fbar,
+        "LV": P["gamma_LV"] * _metric(p + q, long_wave),  # eq:fcapbis
+        "SL": mq * surface.gamma(lam, P["gamma_SL0"], P["gamma_SL1"], sp),  # eq:fcapbis
+        "wet": mq * fbar,  # eq:fwet
     }
-    psi = kappa / 2 * (xi**2 + (u - du_inf * x) ** 2)
+    psi = P["kappa"] / 2 * (xi**2 + (u - P["du_inf"] * x) ** 2)  # eq:winklerstretch
     return parts, psi
 
 
@@ -68,8 +75,8 @@ def _vectorise(fun):
 
 
 @cache
-def _generated(long_wave: bool) -> dict:
-    parts, psi = _densities(long_wave)
+def _generated(long_wave: bool, geom: Geometry = PLANE, potential: str = "vdw") -> dict:
+    parts, psi = _densities(long_wave, geom, potential)
     phi = sum(parts.values())
     grad = [sp.diff(phi, a) for a in _ELOC]
     hess = [sp.diff(grad[i], _ELOC[j]) for i in range(5) for j in range(5)]
@@ -101,21 +108,23 @@ def lam_of(xi_slope: Any, u_slope: Any, long_wave: bool) -> Any:
     return mq / (1 - u_slope)
 
 
-def nodal_weights(x: np.ndarray) -> np.ndarray:
-    """Trapezoidal (lumped) quadrature weights; sum(w * h) is the discrete liquid volume."""
-    dx = np.diff(x)
-    w = np.zeros_like(x)
-    w[:-1] += dx / 2
-    w[1:] += dx / 2
-    return w
-
-
 @dataclass(frozen=True)
 class MesoEnergy:
     """Discrete energy on a mesh ``x`` (nodes), as functions of the interleaved dof vector."""
 
     x: np.ndarray
     long_wave: bool = False
+    geometry: Geometry = PLANE
+    potential: str = "vdw"
+
+    @classmethod
+    def of(cls, x: np.ndarray, params: Any) -> MesoEnergy:
+        """The energy of MesoParams ``params`` on nodes x."""
+        return cls(x, params.long_wave, params.geom, params.potential)
+
+    @property
+    def gen(self) -> dict:
+        return _generated(self.long_wave, self.geometry, self.potential)
 
     @property
     def n(self) -> int:
@@ -127,7 +136,8 @@ class MesoEnergy:
 
     @property
     def weights(self) -> np.ndarray:
-        return nodal_weights(self.x)
+        """Lumped quadrature weights: sum(w * h) is the discrete liquid volume."""
+        return self.geometry.nodal_weights(self.x)
 
     def _locals(self, y: np.ndarray) -> tuple:
         z = y.reshape(-1, NFIELD)
@@ -149,7 +159,7 @@ class MesoEnergy:
 
     def parts(self, y: np.ndarray, par: dict) -> dict[str, float]:
         """Energy parts: LV, SL (capillary), wet (wetting) and el (Winkler)."""
-        gen = _generated(self.long_wave)
+        gen = self.gen
         loc, z = self._locals(y)
         pv = [par[k] for k in PARAMS]
         out = {k: float(np.dot(self.dx, f(*loc, *pv)[0])) for k, f in gen["parts"].items()}
@@ -160,7 +170,7 @@ class MesoEnergy:
         return sum(self.parts(y, par).values())
 
     def gradient(self, y: np.ndarray, par: dict) -> np.ndarray:
-        gen = _generated(self.long_wave)
+        gen = self.gen
         loc, z = self._locals(y)
         pv = [par[k] for k in PARAMS]
         ge = np.stack(gen["grad"](*loc, *pv), axis=1)
@@ -179,7 +189,7 @@ class MesoEnergy:
     def _hessian_parts(self, y: np.ndarray, par: dict) -> tuple:
         """Gradient, element Hessians (ne, 6, 6) on the dofs of nodes (e, e+1), nodal Winkler
         Hessians (4 entries, (xi, u) x (xi, u)) times the weights."""
-        gen = _generated(self.long_wave)
+        gen = self.gen
         loc, z = self._locals(y)
         pv = [par[k] for k in PARAMS]
         res = gen["grad_hess"](*loc, *pv)
@@ -225,7 +235,7 @@ class MesoEnergy:
         dx B_v^T grad phi + dx B^T H_phi dloc/de, dloc/de = (-p, -q, -v, 0, 0); nodal part:
         d/de [w grad psi(x)] = w grad psi + w x d(grad psi)/dx.
         """
-        gen = _generated(self.long_wave)
+        gen = self.gen
         loc, z = self._locals(y)
         pv = [par[k] for k in PARAMS]
         res = gen["grad_hess"](*loc, *pv)
@@ -249,7 +259,7 @@ class MesoEnergy:
 
     def dgradient(self, y: np.ndarray, par: dict, name: str) -> np.ndarray:
         """Exact derivative of the gradient with respect to the energy parameter ``name``."""
-        gen = _generated(self.long_wave)
+        gen = self.gen
         loc, z = self._locals(y)
         pv = [par[k] for k in PARAMS]
         ge = np.stack(gen["dgrad"][name](*loc, *pv), axis=1)

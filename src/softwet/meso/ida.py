@@ -48,7 +48,7 @@ Linear solver, measured on the spreading drop of benchmarks/bench_dynamics.py (2
   Bandwidths are read off the Jacobian (7 and 7 here).
 * 'band' with IDA's difference-quotient Jacobian (not offered) was ~10% slower than 'band'.
 
-Restarts (softwet.meso.evolve restarts IDA at every output time): ``consistent_state`` makes
+Restarts (softwet.meso.evolution restarts IDA at every output time): ``consistent_state`` makes
 the algebraic unknowns of a state exact (IDA's own p satisfies its equation only to the Newton
 tolerance, ~1e-6 relative at rtol 1e-4, more than the 1e-8 accepted as consistent), and
 ``first_step`` = the result's ``dt_last`` (the last step not shortened to land on the stop time)

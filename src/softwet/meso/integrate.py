@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from softwet.errors import ConvergenceError, ParameterError
+from softwet.parameters import check, param
 
 ERROR_CONSTANT = 2.0 / 11.0
 
@@ -35,21 +36,21 @@ class IntegrationError(ConvergenceError):
 class StepOptions:
     """Tolerances and limits of the BDF2 integrator."""
 
-    rtol: float = 1e-4
-    atol: float = 1e-7
-    dt0: float = 1e-6
-    dt_min: float = 1e-14
-    dt_max: float = math.inf
-    max_growth: float = 2.0
-    newton_tol: float = 1e-3   # on the weighted RMS norm of the Newton update (error-test units)
-    max_newton: int = 8
-    energy_slack: float = 1e-12  # relative increase tolerated as round-off
+    rtol: float = param(1e-4, "relative tolerance of the time stepper", lo=0, hi=1, lo_open=True,
+                        hi_open=True)
+    atol: float = param(1e-7, "absolute tolerance of the time stepper", lo=0, lo_open=True)
+    dt0: float = param(1e-6, "first step size", lo=0, lo_open=True)
+    dt_min: float = param(1e-14, "smallest step size before the run fails", lo=0, lo_open=True)
+    dt_max: float = param(math.inf, "largest step size", lo=0, lo_open=True, finite=False)
+    max_growth: float = param(2.0, "largest growth of the step size per step", lo=1,
+                              lo_open=True)
+    newton_tol: float = param(1e-3, "Newton tolerance on the weighted RMS norm of the update "
+                              "(error-test units)", lo=0, lo_open=True)
+    max_newton: int = param(8, "Newton iterations per step", lo=1)
+    energy_slack: float = param(1e-12, "relative energy increase tolerated as round-off", lo=0)
 
     def __post_init__(self) -> None:
-        if not (0 < self.rtol < 1):
-            raise ParameterError("rtol", self.rtol, "0 < rtol < 1")
-        if not self.atol > 0:
-            raise ParameterError("atol", self.atol, "atol > 0")
+        check(self)
         if not (0 < self.dt_min <= self.dt0 <= self.dt_max):
             raise ParameterError("dt0", self.dt0, "dt_min <= dt0 <= dt_max, all > 0")
         if not self.max_growth > 1:
@@ -179,3 +180,29 @@ def bdf2(system: Any, st: BDF2State, t_end: float, opts: StepOptions,
             break
     st.seconds += time.perf_counter() - clock
     return st
+
+
+@dataclass
+class IDAState:
+    """An IDA run at an output time (or where it stopped): IDA is restarted from (t, y) there,
+    so this is all it needs to go on (checkpointed as it is)."""
+
+    t: float
+    y: np.ndarray
+    dt: float = 0.0  # the last full internal step: the restart's first step (0: IDA's choice)
+    history: list[tuple[float, np.ndarray]] = field(default_factory=list)  # none: a restart
+    steps: int = 0
+    residual_evaluations: int = 0
+    jacobian_evaluations: int = 0
+    restarts: int = 0
+    seconds: float = 0.0
+
+    def stats(self) -> dict[str, Any]:
+        return {k: v for k, v in asdict(self).items() if k not in ("y", "history")}
+
+
+State = BDF2State | IDAState
+
+
+def integrator_name(st: State) -> str:
+    return "ida" if isinstance(st, IDAState) else "bdf2"

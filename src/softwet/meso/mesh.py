@@ -17,35 +17,34 @@ relaxes over lengths of order ell_ec. Convergence criterion (docs/meso.md): thet
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 
 import numpy as np
 
 from softwet.errors import ParameterError
+from softwet.parameters import check, param
 
 
 @dataclass(frozen=True)
 class MeshOptions:
     """Mesh grading; lengths in units of h_a (dx_cl, window) or of the drop (dx_max, L_*)."""
 
-    dx_cl: float = 0.25  # [h_a / max(1, |h'|)**1.5]
-    window: float = 40.0
-    growth: float = 0.05
-    dx_max: float = 0.25
-    L_min: float = 3.0
-    L_ell: float = 15.0
-    max_dilation: float = 0.05  # remesh when the mesh has been stretched by more than this
+    dx_cl: float = param(0.25, "spacing at the contact line [h_a / max(1, |h'|)^1.5]", lo=0,
+                         lo_open=True)
+    window: float = param(40.0, "half-width of the fine window [h_a]", lo=0, lo_open=True)
+    growth: float = param(0.05, "growth of the spacing with distance", lo=0, hi=0.5,
+                          lo_open=True)
+    dx_max: float = param(0.25, "largest spacing [drop units, times max(1, ell_ec / r)]", lo=0,
+                          lo_open=True)
+    L_min: float = param(3.0, "smallest domain half-length [r]", lo=1.2, lo_open=True,
+                         why="the domain must reach beyond the drop")
+    L_ell: float = param(15.0, "domain half-length beyond the drop [ell_ec]", lo=0,
+                         lo_open=True)
+    max_dilation: float = param(0.05, "remesh when the mesh has been stretched by more than "
+                                "this", lo=0, lo_open=True)
 
     def __post_init__(self) -> None:
-        for name in ("dx_cl", "window", "growth", "dx_max", "L_min", "L_ell", "max_dilation"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v > 0):
-                raise ParameterError(f"mesh.{name}", v, "a finite value > 0")
-        if self.growth > 0.5:
-            raise ParameterError("mesh.growth", self.growth, "0 < growth <= 0.5")
-        if self.L_min <= 1.2:
-            raise ParameterError("mesh.L_min", self.L_min, "L_min > 1.2 (domain beyond the drop)")
+        check(self, "mesh.")
 
     def refined(self, factor: float = 2.0) -> MeshOptions:
         """All spacings divided by ``factor``."""

@@ -1,22 +1,90 @@
-"""Parameters of the mesoscopic model."""
+"""Parameters of the mesoscopic model, and how they enter its energy.
+
+``energy_parameters`` is the one statement of how the physical parameters enter the discrete
+energy (softwet.meso.energy): the Winkler stiffness kappa = gamma_LV / ell_ec^2
+(eq:elasto_capillary_length), the prestretch slope u'_inf = 1 - 1 / lam_inf
+(eq:winklerstretch), cos theta_Y^0 (eq:Youngzero) and the Shuttleworth asymmetry of the wetting
+potential (eq:fhlambda). ``CONTINUATION`` is the registry of the parameters a branch can follow;
+the derivatives of the energy parameters with respect to them are taken symbolically from
+``energy_parameters`` (``parameter_derivatives``), so a new continuation parameter is one entry.
+"""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
+from functools import cache
 from typing import Any
 
 from softwet.errors import ParameterError
-from softwet.physics import SurfaceEnergies
+from softwet.parameters import check, param
+from softwet.physics import GEOMETRIES, POTENTIALS, Geometry, SurfaceEnergies, geometry
+from softwet.physics.wetting import WettingPotential, wetting_potential
+
+#: the physical parameters the energy depends on (MesoParams.physical)
+PHYSICAL = ("gamma_LV", "gamma_SL0", "gamma_SL1", "gamma_SV0", "gamma_SV1", "lam_inf", "ell_ec",
+            "h_a", "volume")
 
 
-def cap_area(r: float, theta: float) -> float:
-    """Area of a circular cap of half-width r meeting the base at angle theta (radians)."""
-    return r**2 * (theta - math.sin(theta) * math.cos(theta)) / math.sin(theta) ** 2
+def energy_parameters(p: Mapping[str, Any]) -> dict[str, Any]:
+    """The parameters of the discrete energy from the physical ones (numbers or sympy symbols)."""
+    return {"gamma_LV": p["gamma_LV"], "gamma_SL0": p["gamma_SL0"], "gamma_SL1": p["gamma_SL1"],
+            "dgamma1": p["gamma_SV1"] - p["gamma_SL1"],
+            "cos_theta_Y0": (p["gamma_SV0"] - p["gamma_SL0"]) / p["gamma_LV"],  # eq:Youngzero
+            "h_a": p["h_a"],
+            "kappa": p["gamma_LV"] / p["ell_ec"] ** 2,  # eq:elasto_capillary_length
+            "du_inf": 1 - 1 / p["lam_inf"]}  # eq:winklerstretch, lam_inf = 1 / (1 - u'_inf)
 
 
-def cap_half_width(area: float, theta: float) -> float:
-    return math.sqrt(area / cap_area(1.0, theta))
+@dataclass(frozen=True)
+class ContinuationParameter:
+    """A parameter that branches follow: continued in log(value) if ``log``."""
+
+    name: str
+    log: bool
+    label: str
+
+    def to_t(self, value: float) -> float:
+        return math.log(value) if self.log else value
+
+    def from_t(self, t: float) -> float:
+        return math.exp(t) if self.log else t
+
+
+#: the continuation parameters (softwet.meso.continuation.branch)
+CONTINUATION: dict[str, ContinuationParameter] = {c.name: c for c in (
+    ContinuationParameter("ell_ec", True, r"$\ell_{\rm ec}/r$"),
+    ContinuationParameter("lam_inf", False, r"$\lambda_\infty$"),
+    ContinuationParameter("gamma_SV1", False, r"$\gamma^1_{SV}/\gamma_{LV}$"),
+    ContinuationParameter("volume", False, "liquid volume"),
+)}
+
+
+@cache
+def _derivative_functions(name: str) -> dict[str, Any]:
+    """d e / dt as functions of the PHYSICAL values, for the energy parameters that depend on
+    ``name`` (and the volume, which enters the constraint)."""
+    import sympy as sp
+
+    sym = {k: sp.Symbol(k, positive=True) for k in PHYSICAL}
+    dv_dt = sym[name] if CONTINUATION[name].log else 1  # t = log(value) or t = value
+    exprs = {**energy_parameters(sym), "volume": sym["volume"]}
+    out = {}
+    for k, e in exprs.items():
+        d = sp.diff(e, sym[name]) * dv_dt
+        if d != 0:
+            out[k] = sp.lambdify(tuple(sym.values()), d, modules="math")
+    return out
+
+
+def parameter_derivatives(name: str, physical: Mapping[str, float]) -> dict[str, float]:
+    """d e / dt of every energy parameter e (and of the volume) for the continuation parameter
+    ``name`` at the values ``physical``, t = log(value) or the value (CONTINUATION)."""
+    if name not in CONTINUATION:
+        raise ParameterError("param", name, "one of " + ", ".join(CONTINUATION))
+    return {k: float(f(*(physical[p] for p in PHYSICAL)))
+            for k, f in _derivative_functions(name).items()}
 
 
 @dataclass(frozen=True)
@@ -31,44 +99,62 @@ class MesoParams:
     """
 
     surface: SurfaceEnergies = field(default_factory=SurfaceEnergies)
-    ell_ec: float = 0.1
-    h_a: float = 5e-4
-    volume: float | None = None
-    long_wave: bool = False
+    ell_ec: float = param(0.1, "elastocapillary length sqrt(gamma_LV/kappa) [drop units]",
+                          lo=1e-6, hi=1e6)
+    h_a: float = param(5e-4, "adsorption-layer (precursor) height h_a [drop units]", lo=0,
+                       hi=0.05, lo_open=True, why="h_a must be small against the drop")
+    volume: float | None = param(None, "liquid area int (h - h_a) dx [default: the cap of "
+                                 "half-width 1 at theta_Y^0]", lo=0, lo_open=True)
+    long_wave: bool = param(False, "long-wave (small-slope) energy instead of full curvature",
+                            negative="full-curvature")
+    full_domain: bool = param(False, "solve on the whole domain (default: half domain, mirror "
+                              "symmetry)")
+    geometry: str = param("plane", "geometry of the drop", choices=tuple(GEOMETRIES))
+    potential: str = param("vdw", "wetting potential (softwet.physics.wetting)",
+                           choices=tuple(POTENTIALS))
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.ell_ec) and 1e-6 <= self.ell_ec <= 1e6):
-            raise ParameterError("ell_ec", self.ell_ec, "1e-6 <= ell_ec <= 1e6 (drop units)")
-        if not (math.isfinite(self.h_a) and 0 < self.h_a <= 0.05):
-            raise ParameterError("h_a", self.h_a, "0 < h_a <= 0.05 (h_a must be small against "
-                                 "the drop)")
-        if self.volume is not None and not (math.isfinite(self.volume) and self.volume > 0):
-            raise ParameterError("volume", self.volume, "a finite value > 0")
+        check(self)
         if self.h_a > 0.1 * self.volume_value**0.5:
             raise ParameterError("h_a", self.h_a, f"h_a <= {0.1 * self.volume_value**0.5:.3g} "
                                  "(10% of sqrt(volume))")
 
     @property
+    def geom(self) -> Geometry:
+        """The Geometry object (softwet.physics.geometry)."""
+        return geometry(self.geometry)
+
+    @property
+    def wetting(self) -> WettingPotential:
+        """The wetting potential f(h, lam) of these surface energies and h_a."""
+        return wetting_potential(self.surface, self.h_a, self.potential)
+
+    @property
     def kappa(self) -> float:
         """Winkler stiffness gamma_LV / ell_ec^2."""
-        return self.surface.gamma_LV / self.ell_ec**2
+        return self.energy_params()["kappa"]
 
     @property
     def volume_value(self) -> float:
         if self.volume is not None:
             return float(self.volume)
-        return cap_area(1.0, math.radians(self.surface.theta_Y0_deg))
+        return self.geom.cap_volume(1.0, math.radians(self.surface.theta_Y0_deg))
 
     @property
-    def theta_Y_inf(self) -> float:
+    def theta_Y_inf_deg(self) -> float:
         """Young's angle (deg) at the prestretch: the rigid-limit liquid angle."""
-        return float(self.surface.theta_Y(self.surface.lam_inf))
+        return self.surface.theta_Y_inf_deg
 
-    def energy_params(self) -> dict[str, float]:
+    def physical(self) -> dict[str, float]:
+        """The values of PHYSICAL."""
         s = self.surface
         return {"gamma_LV": s.gamma_LV, "gamma_SL0": s.gamma_SL0, "gamma_SL1": s.gamma_SL1,
-                "dgamma1": s.dgamma1, "cos_theta_Y0": s.cos_theta_Y0, "h_a": self.h_a,
-                "kappa": self.kappa, "du_inf": s.du_inf}
+                "gamma_SV0": s.gamma_SV0_value, "gamma_SV1": s.gamma_SV1, "lam_inf": s.lam_inf,
+                "ell_ec": self.ell_ec, "h_a": self.h_a, "volume": self.volume_value}
+
+    def energy_params(self) -> dict[str, float]:
+        """The parameters of the discrete energy, by name (energy_parameters)."""
+        return energy_parameters(self.physical())
 
     def with_(self, **changes: Any) -> MesoParams:
         """Copy with changes; surface fields (theta_Y0, gamma_SV1, lam_inf, ...) are accepted too."""
@@ -83,4 +169,6 @@ class MesoParams:
         return {"gamma_LV": s.gamma_LV, "gamma_SL0": s.gamma_SL0, "gamma_SL1": s.gamma_SL1,
                 "gamma_SV0": s.gamma_SV0_value, "gamma_SV1": s.gamma_SV1,
                 "theta_Y0": s.theta_Y0_deg, "lam_inf": s.lam_inf, "ell_ec": self.ell_ec,
-                "h_a": self.h_a, "volume": self.volume_value, "long_wave": self.long_wave}
+                "h_a": self.h_a, "volume": self.volume_value, "long_wave": self.long_wave,
+                "full_domain": self.full_domain, "geometry": self.geometry,
+                "potential": self.potential}

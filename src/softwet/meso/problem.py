@@ -20,12 +20,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from softwet.meso.energy import BANDS, NFIELD, MesoEnergy, nodal_weights
-from softwet.meso.params import MesoParams, cap_half_width
+from softwet.meso.energy import BANDS, NFIELD, MesoEnergy
+from softwet.meso.params import MesoParams, parameter_derivatives
 from softwet.meso.solver import Bordered
 
-#: continuation parameters (ell_ec on a log scale)
-CONTINUATION_PARAMS = ("ell_ec", "lam_inf", "gamma_SV1", "volume")
 #: film height that marks the contact line, in units of h_a
 H_PIN = 2.0
 
@@ -35,13 +33,13 @@ class MesoProblem:
     params: MesoParams
     X: np.ndarray
     i_pin: int
-    symmetric: bool = True
 
     def __post_init__(self) -> None:
+        self.symmetric = not self.params.full_domain
         self.par = self.params.energy_params()
         self.n = self.X.size
         self.N = NFIELD * self.n
-        self.W = nodal_weights(self.X)
+        self.W = self.params.geom.nodal_weights(self.X)
         self.k = 3 if not self.symmetric else 2  # multipliers (P[, Q]) and the dilation a
         self.dirichlet = np.array([NFIELD - 1, self.N - 1])  # u at both ends of the domain
         self.free = np.ones(self.N, bool)
@@ -63,7 +61,7 @@ class MesoProblem:
         return z[-1] * self.X
 
     def energy_of(self, z: np.ndarray) -> MesoEnergy:
-        return MesoEnergy(self.x_of(z), self.params.long_wave)
+        return MesoEnergy.of(self.x_of(z), self.params)
 
     def fields(self, z: np.ndarray) -> np.ndarray:
         return z[: self.N].reshape(-1, NFIELD)
@@ -72,16 +70,15 @@ class MesoProblem:
     def cap_state(self, theta_deg: float | None = None) -> np.ndarray:
         """Circular cap on a flat prestretched substrate, edge at the pin node, Laplace pressure."""
         p = self.params
-        th = math.radians(p.theta_Y_inf if theta_deg is None else theta_deg)
+        th = math.radians(p.theta_Y_inf_deg if theta_deg is None else theta_deg)
         r = self.X[self.i_pin] if self.symmetric else abs(self.X[self.i_pin])
-        Rc = r / math.sin(th)
-        cap = np.sqrt(np.maximum(Rc**2 - self.X**2, 0.0)) - Rc * math.cos(th)
+        cap = p.geom.cap_height(self.X, r, th)
         s = p.h_a / math.log(2.0)  # smooth corner, h = h_pin at the edge
         z = np.zeros(self.N + self.k)
         f = self.fields(z)
         f[:, 0] = p.h_a + (H_PIN - 1) * s * np.logaddexp(0.0, cap / s)
         f[:, 2] = p.surface.du_inf * self.X
-        z[self.N] = p.surface.gamma_LV * math.sin(th) / r
+        z[self.N] = p.geom.laplace_pressure(p.surface.gamma_LV, r, th)
         z[-1] = 1.0
         return z
 
@@ -177,29 +174,24 @@ class MesoProblem:
     def dresidual(self, z: np.ndarray, name: str) -> np.ndarray:
         """Exact derivative of the residual with respect to a continuation parameter.
 
-        ``ell_ec`` is taken on a log scale (d/d log ell_ec).
+        The chain rule through the energy parameters, whose derivatives come from the registry
+        (softwet.meso.params.CONTINUATION, parameter_derivatives): t = log(ell_ec) for ell_ec.
         """
         y = z[: self.N]
         E = self.energy_of(z)
-        s = self.params.surface
         out = np.zeros_like(z)
-        if name == "ell_ec":
-            out[: self.N] = -2 * self.par["kappa"] * E.dgradient(y, self.par, "kappa")
-        elif name == "lam_inf":
-            dd = 1 / s.lam_inf**2
-            out[: self.N] = dd * E.dgradient(y, self.par, "du_inf")
-        elif name == "gamma_SV1":
-            out[: self.N] = E.dgradient(y, self.par, "dgamma1")
-        elif name == "volume":
-            out[self.N] = -1.0 / self.multiplicity
-        else:
-            raise ValueError(f"unknown continuation parameter {name!r}; "
-                             f"choose from {CONTINUATION_PARAMS}")
-        out[self.dirichlet] = 0.0
-        if name == "lam_inf":
-            out[self.dirichlet] = -dd * self.x_of(z)[[0, -1]]
+        for k, de in parameter_derivatives(name, self.params.physical()).items():
+            if k == "volume":  # enters the constraint V = volume (per computed domain)
+                out[self.N] -= de / self.multiplicity
+                continue
+            d = np.zeros_like(z)
+            d[: self.N] = E.dgradient(y, self.par, k)
+            d[self.dirichlet] = 0.0
+            if k == "du_inf":  # the Dirichlet rows u = u'_inf x at the domain ends
+                d[self.dirichlet] = -self.x_of(z)[[0, -1]]
+            out += de * d
         return out
 
 
 def initial_radius(params: MesoParams) -> float:
-    return cap_half_width(params.volume_value, math.radians(params.theta_Y_inf))
+    return params.geom.cap_half_width(params.volume_value, math.radians(params.theta_Y_inf_deg))

@@ -10,57 +10,13 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import solve_banded
 
-from softwet.errors import ConvergenceError, ParameterError
-
-
-@dataclass(frozen=True)
-class SolverOptions:
-    """Tolerances of the Newton solver (explicit, SUNDIALS style)."""
-
-    tol: float = 1e-9        # on the scaled residual (pointwise variations, units of gamma_LV)
-    floor: float = 1e3       # accept a stagnating residual below floor * tol (round-off level)
-    max_iter: int = 40
-    min_damping: float = 1e-4
-    armijo: float = 1e-4
-
-    def __post_init__(self) -> None:
-        if not (1e-15 <= self.tol <= 1e-2):
-            raise ParameterError("solver.tol", self.tol, "1e-15 <= tol <= 1e-2")
-        if not (1 <= self.max_iter <= 10000):
-            raise ParameterError("solver.max_iter", self.max_iter, "1 <= max_iter <= 10000")
-        if not (0 < self.min_damping < 1):
-            raise ParameterError("solver.min_damping", self.min_damping, "0 < min_damping < 1")
-
-
-@dataclass
-class SolverStats:
-    """What a nonlinear solve did."""
-
-    iterations: int = 0
-    residuals: list[float] = field(default_factory=list)
-    backtracks: int = 0
-    linear_solves: int = 0
-    seconds: float = 0.0
-    converged: bool = False
-
-    def merge(self, other: SolverStats) -> None:
-        self.iterations += other.iterations
-        self.residuals += other.residuals
-        self.backtracks += other.backtracks
-        self.linear_solves += other.linear_solves
-        self.seconds += other.seconds
-        self.converged = other.converged
-
-    def as_dict(self) -> dict:
-        return {"iterations": self.iterations, "backtracks": self.backtracks,
-                "linear_solves": self.linear_solves, "seconds": self.seconds,
-                "converged": self.converged,
-                "final_residual": self.residuals[-1] if self.residuals else float("nan")}
+from softwet.errors import ConvergenceError
+from softwet.solvers import NewtonOptions, NewtonStats
 
 
 @dataclass
@@ -114,9 +70,9 @@ def _norms(R: np.ndarray, scale: np.ndarray) -> tuple[float, float]:
 
 def newton(fun: Callable[[np.ndarray], tuple[np.ndarray, Bordered]], z0: np.ndarray,
            scale: Callable[[np.ndarray], np.ndarray], admissible: Callable[[np.ndarray], bool],
-           opts: SolverOptions, what: str = "Newton", mass: np.ndarray | None = None,
+           opts: NewtonOptions, what: str = "Newton", mass: np.ndarray | None = None,
            tau0: float = 0.0, roundoff: Callable[[np.ndarray], float] | None = None
-           ) -> tuple[np.ndarray, SolverStats]:
+           ) -> tuple[np.ndarray, NewtonStats]:
     """Damped Newton; raises ConvergenceError (with the residual history) on failure.
 
     Converged when max |scale(z) * R| <= tol; the line search backtracks on the (smooth) merit
@@ -131,7 +87,7 @@ def newton(fun: Callable[[np.ndarray], tuple[np.ndarray, Bordered]], z0: np.ndar
     until the iteration is plain Newton.
     """
     t0 = time.perf_counter()
-    st = SolverStats()
+    st = NewtonStats()
     z = np.array(z0, dtype=float)
     G, J = fun(z)
     r, m = _norms(G, scale(z))

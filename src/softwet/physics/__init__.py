@@ -1,6 +1,8 @@
-"""Surface physics shared by both models: Shuttleworth surface energies and the wetting potential."""
+"""Physics shared by both models: Shuttleworth surface energies, wetting potentials, geometries."""
 
+from softwet.physics.geometry import GEOMETRIES, Geometry, Plane, geometry
 from softwet.physics.surface import SurfaceEnergies, dg, g
-from softwet.physics.wetting import WettingPotential
+from softwet.physics.wetting import POTENTIALS, VanDerWaals, WettingPotential, wetting_potential
 
-__all__ = ["SurfaceEnergies", "WettingPotential", "g", "dg"]
+__all__ = ["GEOMETRIES", "POTENTIALS", "Geometry", "Plane", "SurfaceEnergies", "VanDerWaals",
+           "WettingPotential", "dg", "g", "geometry", "wetting_potential"]

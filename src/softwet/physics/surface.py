@@ -17,9 +17,11 @@ from typing import Any
 import numpy as np
 
 from softwet.errors import ParameterError
+from softwet.parameters import check, param
 
 #: Below this stretch lam * gamma(lam) is no longer convex: d2/dlam2 [lam gamma] = gamma^1 (2 - 1/lam).
 LAM_CONVEX_MIN = 0.5
+_CONVEX = "a negative Shuttleworth coefficient makes lam*gamma(lam) non-convex"
 
 
 def g(lam: Any, xp: Any = np) -> Any:
@@ -52,17 +54,6 @@ def mu(lam: Any, gamma1: Any) -> Any:
     return lam**2 * gamma1 * dg(lam)
 
 
-def _positive(name: str, value: float) -> None:
-    if not (math.isfinite(value) and value > 0):
-        raise ParameterError(name, value, "a finite value > 0")
-
-
-def _nonnegative(name: str, value: float) -> None:
-    if not (math.isfinite(value) and value >= 0):
-        raise ParameterError(name, value, "a finite value >= 0",
-                             "a negative Shuttleworth coefficient makes lam*gamma(lam) non-convex")
-
-
 @dataclass(frozen=True)
 class SurfaceEnergies:
     """Surface energies of the liquid-vapour, solid-liquid and solid-vapour interfaces.
@@ -74,30 +65,25 @@ class SurfaceEnergies:
     angles, see docs).
     """
 
-    gamma_LV: float = 1.0
-    gamma_SL0: float = 1.0 / 3.0
-    gamma_SL1: float = 1.0 / 3.0
-    gamma_SV1: float = 1.0 / 3.0
-    theta_Y0: float | None = 21.06
-    gamma_SV0: float | None = None
-    lam_inf: float = 1.0
+    gamma_LV: float = param(1.0, "liquid-vapour tension gamma_LV", lo=0, lo_open=True)
+    gamma_SL0: float = param(1.0 / 3.0, "solid-liquid energy gamma_SL^0", lo=0, lo_open=True)
+    gamma_SL1: float = param(1.0 / 3.0, "Shuttleworth coefficient gamma_SL^1", lo=0,
+                             why=_CONVEX)
+    gamma_SV1: float = param(1.0 / 3.0, "Shuttleworth coefficient gamma_SV^1", lo=0,
+                             why=_CONVEX)
+    theta_Y0: float | None = param(21.06, "Young's angle theta_Y^0 at lam = 1 [deg]", lo=0,
+                                   hi=180, lo_open=True, hi_open=True, optional=True,
+                                   why="partial wetting")
+    gamma_SV0: float | None = param(None, "solid-vapour energy gamma_SV^0 (instead of theta_Y0)",
+                                    lo=0, lo_open=True, cli=False)
+    lam_inf: float = param(1.0, "prestretch of the substrate lam_inf", lo=LAM_CONVEX_MIN,
+                           lo_open=True, why="lam*gamma(lam) is convex only for lam > 1/2")
 
     def __post_init__(self) -> None:
-        _positive("gamma_LV", self.gamma_LV)
-        _positive("gamma_SL0", self.gamma_SL0)
-        _nonnegative("gamma_SL1", self.gamma_SL1)
-        _nonnegative("gamma_SV1", self.gamma_SV1)
+        check(self)
         if (self.theta_Y0 is None) == (self.gamma_SV0 is None):
             raise ParameterError("theta_Y0/gamma_SV0", (self.theta_Y0, self.gamma_SV0),
                                  "exactly one of theta_Y0 and gamma_SV0")
-        if self.theta_Y0 is not None and not (0 < self.theta_Y0 < 180):
-            raise ParameterError("theta_Y0", self.theta_Y0, "0 < theta_Y0 < 180 degrees",
-                                 "partial wetting")
-        if self.gamma_SV0 is not None:
-            _positive("gamma_SV0", self.gamma_SV0)
-        if not (math.isfinite(self.lam_inf) and self.lam_inf > LAM_CONVEX_MIN):
-            raise ParameterError("lam_inf", self.lam_inf, f"lam_inf > {LAM_CONVEX_MIN}",
-                                 "lam*gamma(lam) is convex only for lam > 1/2")
         if self.gamma_SV0_value <= 0:
             raise ParameterError("theta_Y0", self.theta_Y0, "a Young angle with gamma_SV^0 > 0",
                                  f"gamma_SV^0 = gamma_SL^0 + gamma_LV cos theta_Y^0 = "
@@ -182,6 +168,22 @@ class SurfaceEnergies:
             raise ParameterError("Upsilon_SV, Upsilon_SL, gamma_LV", (U_SV, U_SL, self.gamma_LV),
                                  "three tensions that satisfy the triangle inequality")
         return math.degrees(math.acos(c) - a_sv)
+
+    def neumann_residual(self, theta: float, lam_SL: float, lam_SV: float,
+                         d_SL: np.ndarray, d_SV: np.ndarray) -> float:
+        """Imbalance |gamma_LV t_LV + Upsilon_SL t_SL + Upsilon_SV t_SV| / gamma_LV at the right
+        ridge tip, theta the liquid angle (rad) and d_SL, d_SV the unit directions of the wet and
+        dry solid surfaces there, both oriented along +x: SL pulls along -d_SL, SV along d_SV, the
+        liquid up and inward (Neumann's balance with the local tensions, eq:surftens)."""
+        t_LV = np.array([-math.cos(theta), math.sin(theta)])
+        imbalance = (self.gamma_LV * t_LV + float(self.Upsilon_SL(lam_SL)) * -np.asarray(d_SL)
+                     + float(self.Upsilon_SV(lam_SV)) * np.asarray(d_SV))
+        return float(np.linalg.norm(imbalance)) / self.gamma_LV
+
+    @property
+    def theta_Y_inf_deg(self) -> float:
+        """Young's angle (deg) at the prestretch lam_inf: the rigid-limit liquid angle."""
+        return float(self.theta_Y(self.lam_inf))
 
     # -- admissibility -------------------------------------------------------------------------
     def check_stretch(self, lam: Any, name: str = "lam") -> None:

@@ -1,4 +1,4 @@
-"""Figures of time-dependent runs (softwet.meso.evolve): space-time plots of the fields
+"""Figures of time-dependent runs (softwet.meso.evolution): space-time plots of the fields
 (fig:dynamics (a)-(c)) and the dissipation against time (fig:dynamics (d))."""
 
 from __future__ import annotations

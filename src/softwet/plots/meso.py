@@ -15,7 +15,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
 if TYPE_CHECKING:
-    from softwet.meso.equilibrium import MesoEquilibrium
+    from softwet.meso.equilibria import MesoEquilibrium
 
 MESO = "C3"  # the paper draws the mesoscopic model in red
 LIQUID = "C0"

@@ -19,6 +19,7 @@ import xarray as xr
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure as MplFigure
 
+from softwet.meso.diagnostics import dissipated
 from softwet.reproduce.base import RATIOS, Figure, ratio_tag
 from softwet.reproduce.fig6 import nc_tag
 
@@ -47,17 +48,6 @@ def u_rel(ds: xr.Dataset) -> np.ndarray:
     lam = float(ds.attrs["lam_inf"])
     x, u = ds["x"].values, ds["u"].values
     return u - (lam - 1.0) * (x - u)
-
-
-def dissipated(ds: xr.Dataset, key: str = "D_u") -> float:
-    """int D dt: trapezoid in ln t of D t over the log-spaced snapshots, plus [0, t_1].
-
-    The plain trapezoid in t on log-spaced samples overweights each interval's larger end; in
-    ln t the integrand D t is smooth over the whole run.
-    """
-    t, D = ds["time"].values, ds[key].values
-    k = t > 0
-    return float(np.trapezoid(D[k] * t[k], np.log(t[k])) + t[k][0] * (D[0] + D[k][0]) / 2)
 
 
 def final_radius(ds: xr.Dataset) -> float:

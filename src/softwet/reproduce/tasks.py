@@ -129,34 +129,25 @@ def macro_at_angle(theta: float, ell_lo: float, ell_hi: float, levels: int = 13,
     """Neo-Hookean equilibrium with theta_L = theta (deg), ell_ec in [ell_lo, ell_hi].
 
     The cases of fig:tangential / fig:deformations are "selected by theta_L": one MacroSolver
-    builds its mesh adaptively at the first point (``levels``), every later point re-solves on
-    that mesh from the previous state (as ``chain`` does), and a point stiffer than the mesh
-    resolves (d > ell_ec / ell_resolution at the contact line) gets further levels. The level
-    statistics (and theta_L_error) are those of the first point's refinement.
+    builds its mesh adaptively at the first point (``levels``), every later point is a warm
+    start on that mesh from the previous state (MacroSolver.step_to, as ``chain`` does), which
+    refines on where a point is stiffer than the mesh resolves. The level statistics (and
+    theta_L_error) are those of the first point's refinement.
     """
-    from softwet.macro import MacroParams, RefineOptions
-    from softwet.macro.equilibrium import MacroSolver
-    from softwet.macro.mesh import contact_neighbours
-    from softwet.macro.params import NewtonOptions
+    from softwet.macro import MacroParams, MacroSolver, RefineOptions
 
     t0 = time.perf_counter()
     params = MacroParams().with_(**params_kw)
     ro = RefineOptions(levels=levels, ell_resolution=ell_resolution)
-    state: dict[str, Any] = {"solver": None, "extra": 0}
+    state: dict[str, Any] = {"solver": None}
 
     def theta_of(ell: float) -> float:
         solver = state["solver"]
         if solver is None:
-            solver = state["solver"] = MacroSolver(params.with_(ell_ec=ell), ro, NewtonOptions())
+            solver = state["solver"] = MacroSolver(params.with_(ell_ec=ell), ro)
             solver.run_levels(ell)
         else:
-            solver.choose_angle_mode(ell)
-            solver.solve(ell)
-            while (ro.ell_resolution > 0 and state["extra"] + ro.levels < ro.max_levels
-                   and max(contact_neighbours(solver.mesh)) * ro.ell_resolution > ell):
-                solver.refine()
-                solver.solve(ell)
-                state["extra"] += 1
+            solver.step_to(ell)
         return float(solver.contact_quantities()["theta_L_deg"])
 
     hist = _find_angle(theta_of, theta, ell_lo, ell_hi, tol_deg, ell_start)
@@ -164,7 +155,7 @@ def macro_at_angle(theta: float, ell_lo: float, ell_hi: float, levels: int = 13,
     solver.params = solver.params.with_(ell_ec=hist[-1][0])
     res = solver.result(time.perf_counter() - t0)
     ds = _with_history(res.to_xarray(), theta, tol_deg, hist, time.perf_counter() - t0)
-    ds.attrs["extra_levels"] = int(state["extra"])
+    ds.attrs["extra_levels"] = int(solver.refinements - len(res.levels) + 1)
     return ds
 
 
@@ -175,7 +166,7 @@ def meso_at_angle(theta: float, ell_lo: float, ell_hi: float, tol_deg: float = 0
     The meso counterpart of macro_at_angle (fig:tangential bottom row, fig:deformations red);
     each point is a fresh equilibrium (about 0.2 s), so no state is carried between them.
     """
-    from softwet.meso.equilibrium import equilibrium
+    from softwet.meso.equilibria import equilibrium
 
     t0 = time.perf_counter()
     found: dict[float, Any] = {}
@@ -198,8 +189,8 @@ def meso_spreading(ratio: float, quick: bool = False, ell_ec: float = 0.05, lam_
     (SNAPSHOTS_PER_DECADE): D_u relaxes from its initial value on t ~ 1e-4, so snapshots that
     start later (evolve's default, 1e-6 t_end) leave int D_u dt to one trapezoid from t = 0.
     """
-    from softwet.meso.equilibrium import equilibrium
-    from softwet.meso.evolve import evolve
+    from softwet.meso.equilibria import equilibrium
+    from softwet.meso.evolution import evolve
     from softwet.meso.params import MesoParams
     from softwet.reproduce.base import surface_kwargs
 
@@ -232,7 +223,7 @@ def soft_limit_pair(ell_ec: float = 100.0, width: float = 8.0, levels: int = 8,
     """
     from softwet.macro import MacroParams, RefineOptions
     from softwet.macro import equilibrium as macro_equilibrium
-    from softwet.meso.equilibrium import equilibrium
+    from softwet.meso.equilibria import equilibrium
     from softwet.meso.mesh import MeshOptions
 
     t0 = time.perf_counter()
@@ -244,10 +235,9 @@ def soft_limit_pair(ell_ec: float = 100.0, width: float = 8.0, levels: int = 8,
     r = equilibrium(ell_ec=ell_over_r * _MESO_R_SOFT, mesh=mesh, **surface_kw).r
     meso_res = equilibrium(ell_ec=ell_over_r * r, mesh=mesh, **surface_kw)
     meso = meso_res.summary()
-    data = {f"nh_{k}": float(nh[k]) for k in ("theta_L_deg", "r", "ell_ec_over_r", "lam_SL",
-                                               "lam_SV")}
-    data |= {f"meso_{k}": float(meso[k]) for k in ("theta_L_deg", "r", "ell_ec_over_r", "lam_in",
-                                                   "lam_out")}
+    keys = ("theta_L_deg", "r", "ell_ec_over_r", "lam_SL", "lam_SV")
+    data = {f"{model}_{k}": float(res[k]) for model, res in (("nh", nh), ("meso", meso))
+            for k in keys}
     data["meso_L_over_r"] = float(meso_res.x.max() / meso_res.r)  # the domain solved on
     ds = xr.Dataset({k: ((), v) for k, v in data.items()})
     ds.attrs.update(width=float(width), ell_ec=float(ell_ec), levels=int(levels),

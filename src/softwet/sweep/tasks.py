@@ -16,7 +16,7 @@ import xarray as xr
 
 def meso_equilibrium(**kw: Any) -> xr.Dataset:
     """One mesoscopic equilibrium; kw are parameter changes (ell_ec, lam_inf, gamma_SV1, ...)."""
-    from softwet.meso.equilibrium import equilibrium
+    from softwet.meso.equilibria import equilibrium
 
     return equilibrium(**kw).to_xarray()
 
@@ -48,8 +48,8 @@ def macro_equilibrium(levels: int | None = None, **kw: Any) -> xr.Dataset:
 
 
 def meso_evolve(**kw: Any) -> xr.Dataset:
-    """A dynamics run (softwet.meso.evolve.evolve keyword arguments)."""
-    from softwet.meso.evolve import evolve
+    """A dynamics run (softwet.meso.evolution.evolve keyword arguments)."""
+    from softwet.meso.evolution import evolve
 
     return evolve(**kw)
 

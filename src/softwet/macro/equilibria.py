@@ -21,9 +21,10 @@ import xarray as xr
 from softwet.errors import ConvergenceError
 from softwet.macro.mesh import contact_neighbours, min_element_size, structured_mesh, top_nodes
 from softwet.macro.model import MacroModel
-from softwet.macro.params import MacroParams, NewtonOptions, RefineOptions
+from softwet.macro.params import NEWTON, MacroParams, RefineOptions
 from softwet.macro.refine import indicators, refine, symmetrise
-from softwet.macro.solver import NewtonStats, newton
+from softwet.macro.solver import newton
+from softwet.solvers import NewtonOptions, NewtonStats
 
 #: Softness at which Newton converges from the flat substrate on any start mesh; a failing
 #: solve from the flat state is continued from here (in log ell_ec, either direction).
@@ -54,8 +55,9 @@ class LevelStats:
 class MacroSolver:
     """Mesh, forms, state and the enriched space of the indicator, kept across levels and chains."""
 
-    def __init__(self, params: MacroParams, refine_opts: RefineOptions,
-                 newton_opts: NewtonOptions) -> None:
+    def __init__(self, params: MacroParams, refine_opts: RefineOptions | None = None,
+                 newton_opts: NewtonOptions | None = None) -> None:
+        refine_opts, newton_opts = _options(refine_opts, newton_opts)
         refine_opts.check_resolution(params.width)
         self.params, self.refine_opts, self.newton_opts = params, refine_opts, newton_opts
         self.mesh = structured_mesh(params.width, params.depth, refine_opts.nx, params.full_domain)
@@ -68,6 +70,7 @@ class MacroSolver:
         self.ell_ec_target = params.ell_ec      # softness the continuation steps solve at
         self.levels: list[LevelStats] = []
         self.newton_stats: list[NewtonStats] = []
+        self.refinements = 0                    # levels refined so far (at most max_levels)
 
     # -- solving -------------------------------------------------------------------------------
     def _newton(self, ell_ec: float) -> NewtonStats:
@@ -156,7 +159,7 @@ class MacroSolver:
             self.model.mu_active.Set(1.0)
             return "mu"
         self.model.mu_active.Set(0.0)
-        self.model.theta0.Set(math.radians(self.params.theta_Y_inf))
+        self.model.theta0.Set(math.radians(self.params.theta_Y_inf_deg))
         return "held"
 
     def refine(self) -> int:
@@ -164,6 +167,7 @@ class MacroSolver:
         eta = indicators(self.model, self.enriched, self.gf, self.gf3)
         if self.params.full_domain:
             eta = symmetrise(self.mesh, eta)
+        self.refinements += 1
         return refine(self.mesh, eta, self.refine_opts.fraction)
 
     def run_levels(self, ell_ec: float, on_level: Callable[[LevelStats], None] | None = None) -> None:
@@ -187,26 +191,44 @@ class MacroSolver:
             if on_level:
                 on_level(st)
 
+    def step_to(self, ell_ec: float) -> LevelStats:
+        """Warm start: converge at ``ell_ec`` on the current mesh from the current state, then
+        refine until the contact-line elements resolve ell_ec (RefineOptions.ell_resolution,
+        up to max_levels); returns the step's statistics. ``result()`` then describes it."""
+        ro = self.refine_opts
+        t0 = time.perf_counter()
+        angle = self.choose_angle_mode(ell_ec)
+        its = self.solve(ell_ec)
+        while (ro.ell_resolution > 0 and self.refinements < ro.max_levels
+               and max(contact_neighbours(self.mesh)) * ro.ell_resolution > ell_ec):
+            self.refine()
+            its += self.solve(ell_ec)
+        self.params = self.params.with_(ell_ec=ell_ec)
+        q = self.contact_quantities()
+        return LevelStats(self.refinements, self.mesh.ne, self.model.fes.ndof,
+                          min_element_size(self.mesh), its, time.perf_counter() - t0,
+                          q["theta_L_deg"], q["ridge_height"], q["lam_SL"], q["lam_SV"], angle)
+
     # -- post-processing -------------------------------------------------------------------
     def contact_quantities(self) -> dict[str, float]:
-        """theta_L, r, one-sided stretches, mu, tip directions and the Neumann residual."""
+        """theta_L, r, the one-sided stretches, mu, Upsilon and tip directions, Neumann's balance
+        (softwet.vocabulary names)."""
         s = self.params.surface
         n = self.model.numbers(self.gf)
         th = n["theta"]
         lam_i, lam_o = math.hypot(n["a_i"], n["b_i"]), math.hypot(n["a_o"], n["b_o"])
-        U_SL, U_SV = float(s.Upsilon_SL(lam_i)), float(s.Upsilon_SV(lam_o))
-        t_LV = np.array([-math.cos(th), math.sin(th)])
-        t_SL = -np.array([n["a_i"], n["b_i"]]) / lam_i
-        t_SV = np.array([n["a_o"], n["b_o"]]) / lam_o
-        imbalance = s.gamma_LV * t_LV + U_SL * t_SL + U_SV * t_SV
+        d_SL = np.array([n["a_i"], n["b_i"]]) / lam_i
+        d_SV = np.array([n["a_o"], n["b_o"]]) / lam_o
         xi_tip = float(self.gf.components[0](self.mesh(1.0, 0.0))[1])
+        phi_SL, phi_SV = math.atan2(n["b_i"], n["a_i"]), math.atan2(n["b_o"], n["a_o"])
         return {"theta_L_deg": math.degrees(th), "r": n["r"], "ell_ec_over_r": self.ell_ec / n["r"],
                 "ridge_height": xi_tip, "lam_SL": lam_i, "lam_SV": lam_o,
                 "mu_SL": float(s.mu_SL(lam_i)), "mu_SV": float(s.mu_SV(lam_o)),
-                "Upsilon_SL": U_SL, "Upsilon_SV": U_SV,
-                "phi_SL_deg": math.degrees(math.atan2(n["b_i"], n["a_i"])),
-                "phi_SV_deg": math.degrees(math.atan2(n["b_o"], n["a_o"])),
-                "neumann_residual": float(np.linalg.norm(imbalance)) / s.gamma_LV}
+                "Upsilon_SL": float(s.Upsilon_SL(lam_i)), "Upsilon_SV": float(s.Upsilon_SV(lam_o)),
+                "phi_SL_deg": math.degrees(phi_SL), "phi_SV_deg": math.degrees(phi_SV),
+                "theta_neumann_deg": s.theta_neumann(lam_i, lam_o, math.tan(phi_SV),
+                                                     math.tan(phi_SL)),
+                "neumann_residual": s.neumann_residual(th, lam_i, lam_o, d_SL, d_SV)}
 
     def profiles(self) -> dict[str, np.ndarray]:
         """Surface fields against X: both ends and the middle of every surface segment.
@@ -258,11 +280,12 @@ class MacroSolver:
         q = self.contact_quantities()
         e = self.model.energy(self.gf)
         prm = self.params
+        geom, s = prm.geom, prm.surface
         prof = self.profiles()
         ref_area = prm.width * prm.depth
         warn = []
         try:
-            prm.surface.check_stretch(prof["lam"], "surface stretch")
+            s.check_stretch(prof["lam"], "surface stretch")
         except ValueError as err:
             warn.append(str(err))
         for w in warn:
@@ -270,92 +293,93 @@ class MacroSolver:
         # first-order convergence in the element size: the last change estimates the error
         free = [st.theta_L_deg for st in self.levels if st.angle != "held"]
         err = abs(free[-1] - free[-2]) if len(free) >= 2 else float("nan")
-        return MacroEquilibrium(
-            params=prm, refine_opts=self.refine_opts, ell_ec=float(self.ell_ec), **q,
-            theta_L_error=err,
-            energy=e["elastic"] + e["surface_SL"] + e["surface_SV"], energy_parts=e,
-            substrate_area=e["area"], substrate_area_change=(e["area"] - ref_area) / ref_area,
-            levels=list(self.levels), profiles=prof, grid=self.grid_lines(), elements=self.mesh.ne,
-            dofs=self.model.fes.ndof, h_min=min_element_size(self.mesh), seconds=seconds,
-            warnings=warn, _solver=self)
+        r, th = q["r"], math.radians(q["theta_L_deg"])
+        # the drop: a circular cap on the chord between the ridge tips, plus the liquid between
+        # the chord and the deformed wetted surface
+        wet = np.abs(prof["X"]) <= 1.0
+        x_wet, sink = prof["x"][wet], q["ridge_height"] - prof["xi"][wet]
+        mirror = 1.0 if prm.full_domain else 2.0
+        volume = geom.cap_volume(r, th) + mirror * float(
+            np.trapezoid(sink * geom.measure(x_wet), x_wet))
+        e_LV = s.gamma_LV * geom.cap_surface(r, th)
+        flat = self.model.flat_energy()
+        scalars = {
+            "theta_L_deg": q["theta_L_deg"], "theta_Y_inf_deg": prm.theta_Y_inf_deg,
+            "theta_neumann_deg": q["theta_neumann_deg"], "r": r, "ell_ec": float(self.ell_ec),
+            "ell_ec_over_r": q["ell_ec_over_r"], "ridge_height": q["ridge_height"],
+            **{k: q[k] for k in ("lam_SL", "lam_SV", "mu_SL", "mu_SV", "Upsilon_SL",
+                                 "Upsilon_SV", "phi_SL_deg", "phi_SV_deg")},
+            "u_cl": float(np.interp(1.0, prof["X"], prof["u_rel"])),
+            "neumann_residual": q["neumann_residual"],
+            "energy": e["elastic"] + e["surface_SL"] + e["surface_SV"] + e_LV - flat,
+            "volume": volume, "pressure": geom.laplace_pressure(s.gamma_LV, r, th),
+            "lam_min": float(np.min(prof["lam"])), "lam_max": float(np.max(prof["lam"])),
+            "converged": True, "admissible": not warn,
+            "theta_L_error": err, "energy_elastic": e["elastic"],
+            "energy_surface_SL": e["surface_SL"], "energy_surface_SV": e["surface_SV"],
+            "energy_LV": e_LV, "substrate_area": e["area"],
+            "substrate_area_change": (e["area"] - ref_area) / ref_area,
+            "elements": self.mesh.ne, "dofs": self.model.fes.ndof,
+            "h_min": min_element_size(self.mesh), "levels": len(self.levels) - 1,
+            "seconds": seconds}
+        return MacroEquilibrium(params=prm, refine_opts=self.refine_opts, scalars=scalars,
+                                energy_parts=e, levels=list(self.levels), profiles=prof,
+                                grid=self.grid_lines(), warnings=warn, _solver=self)
 
 
 @dataclass
 class MacroEquilibrium:
-    """A converged neo-Hookean equilibrium (there is no unconverged result: failures raise)."""
+    """A converged neo-Hookean equilibrium (there is no unconverged result: failures raise).
+
+    The scalar results (``scalars``, also as attributes: ``res.theta_L_deg``) carry the names
+    of softwet.vocabulary, shared with the mesoscopic model.
+    """
 
     params: MacroParams
     refine_opts: RefineOptions
-    ell_ec: float
-    theta_L_deg: float
-    theta_L_error: float
-    r: float
-    ell_ec_over_r: float
-    ridge_height: float
-    lam_SL: float
-    lam_SV: float
-    mu_SL: float
-    mu_SV: float
-    Upsilon_SL: float
-    Upsilon_SV: float
-    phi_SL_deg: float
-    phi_SV_deg: float
-    neumann_residual: float
-    energy: float
+    scalars: dict[str, Any]
     energy_parts: dict[str, float]
-    substrate_area: float
-    substrate_area_change: float
     levels: list[LevelStats]
     profiles: dict[str, np.ndarray]
     grid: dict[str, np.ndarray]
-    elements: int
-    dofs: int
-    h_min: float
-    seconds: float
     warnings: list[str] = field(default_factory=list)
     _solver: MacroSolver | None = field(default=None, repr=False)
 
-    @property
-    def converged(self) -> bool:
-        return True
-
-    @property
-    def admissible(self) -> bool:
-        return not self.warnings
+    def __getattr__(self, name: str) -> Any:
+        scalars = self.__dict__.get("scalars", {})
+        if name in scalars:
+            return scalars[name]
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     def summary(self) -> dict[str, Any]:
-        """Scalars for JSON output (the parameters included)."""
-        keys = ("theta_L_deg", "theta_L_error", "r", "ell_ec_over_r", "ridge_height", "lam_SL",
-                "lam_SV", "mu_SL", "mu_SV", "Upsilon_SL", "Upsilon_SV", "phi_SL_deg", "phi_SV_deg",
-                "neumann_residual", "energy", "substrate_area", "substrate_area_change",
-                "elements", "dofs", "h_min", "seconds")
-        out = {k: getattr(self, k) for k in keys}
-        out.update(ell_ec=self.ell_ec, levels=len(self.levels) - 1, converged=True,
-                   admissible=self.admissible, warnings=self.warnings,
-                   theta_Y_inf=self.params.theta_Y_inf, parameters=self.params.flat(),
-                   level_stats=[asdict(s) for s in self.levels])
-        return out
+        """The scalar results (JSON-ready), the warnings, the parameters and the level table."""
+        return {**self.scalars, "warnings": self.warnings, "params": self.params.flat(),
+                "level_stats": [asdict(s) for s in self.levels]}
 
     def to_xarray(self) -> xr.Dataset:
-        """Surface profiles along the reference X, scalars and per-level statistics."""
-        from softwet.io.netcdf import netcdf_attrs
+        """Surface profiles along the reference X, scalars, per-level statistics, grid lines."""
+        from softwet.io.netcdf import result_dataset
+
         p = self.profiles
-        ds = xr.Dataset(
-            {"x": ("X", p["x"], {"long_name": "current position x = X + U_x"}),
-             "xi": ("X", p["xi"], {"long_name": "vertical displacement xi"}),
-             "u_rel": ("X", p["u_rel"], {"long_name": "u - (lam_inf - 1) X"}),
-             "lam": ("X", p["lam"], {"long_name": "surface stretch lam (one-sided at nodes)"})},
-            coords={"X": ("X", p["X"], {"long_name": "reference position X"})})
+        length = {"units": "1", "dimension": "length"}
+        data: dict[str, Any] = {
+            "x": ("X", p["x"], {"long_name": "current position x = X + U_x", **length}),
+            "xi": ("X", p["xi"], {"long_name": "vertical displacement xi", **length}),
+            "u_rel": ("X", p["u_rel"], {"long_name": "u - (lam_inf - 1) X", **length}),
+            "lam": ("X", p["lam"], {"long_name": "surface stretch lam (one-sided at nodes)"})}
         for f in ("elements", "dofs", "h_min", "newton_iterations", "seconds", "theta_L_deg",
                   "ridge_height", "lam_SL", "lam_SV"):
-            ds[f"level_{f}"] = ("level", np.array([getattr(s, f) for s in self.levels]))
-        ds = ds.assign_coords(level=np.arange(len(self.levels)))
+            data[f"level_{f}"] = ("level", np.array([getattr(s, f) for s in self.levels]))
+        data["level_angle"] = ("level", np.array([s.angle for s in self.levels]))
         for k, v in self.grid.items():
-            ds[k] = (("grid_line", "grid_sample"), v)
-        scal = {k: v for k, v in self.summary().items()
-                if isinstance(v, (int, float)) and not isinstance(v, bool)}
-        ds.attrs.update(netcdf_attrs({**scal, **self.params.flat(), "model": "neo-Hookean"}))
-        return ds
+            data[k] = (("grid_line", "grid_sample"), v)
+        coords = {"X": ("X", p["X"], {"long_name": "reference position X", **length}),
+                  "level": np.arange(len(self.levels))}
+        extra = {f"refine_{k}": v for k, v in asdict(self.refine_opts).items()}
+        if self.warnings:
+            extra["warnings"] = "; ".join(self.warnings)
+        return result_dataset("macro_equilibrium", "macro", self.scalars, self.params.flat(),
+                              data=data, coords=coords, attrs=extra)
 
     def write_vtk(self, path: str) -> str:
         """Fields on the deformed mesh for ParaView (.vtu); returns the file written."""
@@ -376,7 +400,7 @@ class MacroEquilibrium:
 
 
 def _options(refine_opts: RefineOptions | None, newton_opts: NewtonOptions | None):
-    return refine_opts or RefineOptions(), newton_opts or NewtonOptions()
+    return refine_opts or RefineOptions(), newton_opts or NEWTON
 
 
 def equilibrium(params: MacroParams | None = None, refine_opts: RefineOptions | None = None,
@@ -402,30 +426,27 @@ class MacroChain:
     points: list[MacroEquilibrium]
 
     def to_xarray(self) -> xr.Dataset:
-        from softwet.io.netcdf import netcdf_attrs
-        keys = ("theta_L_deg", "r", "ell_ec_over_r", "ridge_height", "lam_SL", "lam_SV", "mu_SL",
-                "mu_SV", "neumann_residual", "energy", "substrate_area_change", "elements", "dofs",
-                "seconds")
-        ell = np.array([p.ell_ec for p in self.points])
-        ds = xr.Dataset({k: ("ell_ec", np.array([getattr(p, k) for p in self.points]))
-                         for k in keys}, coords={"ell_ec": ell})
-        ds["newton_iterations"] = ("ell_ec", [p.levels[-1].newton_iterations for p in self.points])
+        """The chain by the one rule (softwet.io.netcdf.sequence_dataset): scalars on ``point``
+        (``ell_ec`` among them); the profiles on (point, X) when all points share the mesh."""
+        from softwet.io.netcdf import sequence_dataset
+
+        rows = [dict(p.scalars, newton_iterations=p.levels[-1].newton_iterations)
+                for p in self.points]
+        data, coords = {}, {}
         if len({len(p.profiles["X"]) for p in self.points}) == 1:
-            ds = ds.assign_coords(X=self.points[0].profiles["X"])
+            coords["X"] = self.points[0].profiles["X"]
             for f in ("x", "xi", "u_rel", "lam"):
-                ds[f] = (("ell_ec", "X"), np.array([p.profiles[f] for p in self.points]))
-        ds.attrs.update(netcdf_attrs({**self.points[0].params.flat(), "model": "neo-Hookean"}))
-        return ds
+                data[f] = (("point", "X"), np.array([p.profiles[f] for p in self.points]))
+        return sequence_dataset("macro_chain", "macro", rows, self.points[0].params.flat(),
+                                param="ell_ec", data=data, coords=coords)
 
 
 def chain(params: MacroParams | None = None, ell_ec_values: Sequence[float] | None = None,
           refine_opts: RefineOptions | None = None, newton_opts: NewtonOptions | None = None,
           on_point: Callable[[MacroEquilibrium], None] | None = None,
           **changes: Any) -> MacroChain:
-    """Equilibria at ``ell_ec_values``: adaptive levels at the first, warm starts after it.
-
-    A point stiffer than the mesh resolves (RefineOptions.ell_resolution) gets more levels.
-    """
+    """Equilibria at ``ell_ec_values``: adaptive levels at the first, warm starts after it
+    (MacroSolver.step_to: a point stiffer than the mesh resolves gets more levels)."""
     params = (params or MacroParams()).with_(**changes) if changes else (params or MacroParams())
     values = list(ell_ec_values if ell_ec_values is not None else np.geomspace(1e-3, 1e2, 11))
     ro, no = _options(refine_opts, newton_opts)
@@ -436,23 +457,7 @@ def chain(params: MacroParams | None = None, ell_ec_values: Sequence[float] | No
         if k == 0:
             solver.run_levels(ell)
         else:
-            solver.levels = []
-            angle = solver.choose_angle_mode(ell)
-            its = solver.solve(ell)
-            # a chain towards stiffer substrates refines on until ell_ec is resolved again
-            extra = 0
-            while (ro.ell_resolution > 0 and extra + ro.levels < ro.max_levels
-                   and max(contact_neighbours(solver.mesh)) * ro.ell_resolution > ell):
-                solver.refine()
-                its += solver.solve(ell)
-                extra += 1
-            q = solver.contact_quantities()
-            solver.levels.append(LevelStats(ro.levels, solver.mesh.ne, solver.model.fes.ndof,
-                                            min_element_size(solver.mesh), its,
-                                            time.perf_counter() - t0, q["theta_L_deg"],
-                                            q["ridge_height"], q["lam_SL"], q["lam_SV"],
-                                            angle))
-        solver.params = solver.params.with_(ell_ec=ell)
+            solver.levels = [solver.step_to(ell)]
         res = solver.result(time.perf_counter() - t0)
         res._solver = None                    # the state moves on; keep the result detached
         points.append(res)

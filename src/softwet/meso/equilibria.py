@@ -12,10 +12,11 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, field, replace
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import numpy as np
+import xarray as xr
 
 from softwet.analysis.contact_angle import liquid_angle
 from softwet.errors import ConvergenceError
@@ -23,9 +24,12 @@ from softwet.meso.energy import NFIELD, lam_of
 from softwet.meso.mesh import MeshOptions, graded_mesh
 from softwet.meso.params import MesoParams
 from softwet.meso.problem import MesoProblem, initial_radius
-from softwet.meso.solver import SolverOptions, SolverStats, newton
-from softwet.physics import WettingPotential
+from softwet.meso.solver import newton
 from softwet.physics.surface import LAM_CONVEX_MIN
+from softwet.solvers import NewtonOptions, NewtonStats
+
+#: the default Newton options of the mesoscopic model (max norm of the scaled residual)
+NEWTON = NewtonOptions()
 
 #: the stiffest state, from which soft equilibria are reached by homotopy
 ELL_START = 1e-3
@@ -40,25 +44,24 @@ class State:
 
     problem: MesoProblem
     z: np.ndarray
-    stats: SolverStats
+    stats: NewtonStats
 
     @property
     def params(self) -> MesoParams:
         return self.problem.params
 
 
-def solve(problem: MesoProblem, z0: np.ndarray, solver: SolverOptions,
-          stats: SolverStats | None = None) -> tuple[np.ndarray, SolverStats]:
+def solve(problem: MesoProblem, z0: np.ndarray, solver: NewtonOptions,
+          stats: NewtonStats | None = None) -> tuple[np.ndarray, NewtonStats]:
     """Newton from z0; on failure, pseudo-transient continuation from z0."""
-    stats = stats if stats is not None else SolverStats()
+    stats = stats if stats is not None else NewtonStats()
     try:
         z, st = newton(problem.residual_jacobian, z0, problem.scale, problem.admissible, solver,
                        roundoff=problem.roundoff)
     except ConvergenceError as first:
         stats.residuals += first.history
         mass = np.where(problem.free, np.repeat(problem.W, NFIELD), 0.0)
-        opts = SolverOptions(tol=solver.tol, max_iter=max(200, solver.max_iter),
-                             min_damping=solver.min_damping)
+        opts = replace(solver, max_iter=max(200, solver.max_iter))
         z, st = newton(problem.residual_jacobian, z0, problem.scale, problem.admissible, opts,
                        what="pseudo-transient Newton", mass=mass, tau0=1e-3,
                        roundoff=problem.roundoff)
@@ -66,11 +69,11 @@ def solve(problem: MesoProblem, z0: np.ndarray, solver: SolverOptions,
     return z, stats
 
 
-def make_problem(params: MesoParams, r: float, mesh: MeshOptions, symmetric: bool,
+def make_problem(params: MesoParams, r: float, mesh: MeshOptions,
                  front_slope: float = 0.0) -> MesoProblem:
-    x, i_pin = graded_mesh(r, params.h_a, params.ell_ec, mesh, full=not symmetric,
+    x, i_pin = graded_mesh(r, params.h_a, params.ell_ec, mesh, full=params.full_domain,
                            front_slope=front_slope)
-    return MesoProblem(params, x, i_pin, symmetric)
+    return MesoProblem(params, x, i_pin)
 
 
 def front_slope(problem: MesoProblem, z: np.ndarray) -> float:
@@ -88,7 +91,7 @@ def full_fields(problem: MesoProblem, z: np.ndarray) -> tuple[np.ndarray, ...]:
             np.concatenate([f[:0:-1, 1], f[:, 1]]), np.concatenate([-f[:0:-1, 2], f[:, 2]]))
 
 
-def adapt(state: State, mesh: MeshOptions, solver: SolverOptions, max_remesh: int = 4) -> State:
+def adapt(state: State, mesh: MeshOptions, solver: NewtonOptions, max_remesh: int = 4) -> State:
     """Rebuild the mesh when it has been dilated too much, the domain is too short or long, or
     the contact-line spacing is too coarse for the front's slope."""
     tol = mesh.max_dilation
@@ -104,32 +107,30 @@ def adapt(state: State, mesh: MeshOptions, solver: SolverOptions, max_remesh: in
         if abs(a - 1) <= tol and (1 - tol) * L_need <= L <= 3 * L_need and fine_ok:
             return state
         try:
-            new = make_problem(p, r, mesh, pr.symmetric, s)
+            new = make_problem(p, r, mesh, s)
             z, st = solve(new, new.interpolate(pr, z), solver, state.stats)
         except ConvergenceError:  # the front is steeper than the spacing rule expects
-            new = make_problem(p, r, replace(mesh, dx_cl=mesh.dx_cl / 2), pr.symmetric, s)
+            new = make_problem(p, r, replace(mesh, dx_cl=mesh.dx_cl / 2), s)
             z, st = solve(new, new.interpolate(pr, z), solver, state.stats)
         state = State(new, z, st)
     return state
 
 
-def cold_start(params: MesoParams, mesh: MeshOptions, solver: SolverOptions,
-               symmetric: bool) -> State:
-    problem = make_problem(params, initial_radius(params), mesh, symmetric)
+def cold_start(params: MesoParams, mesh: MeshOptions, solver: NewtonOptions) -> State:
+    problem = make_problem(params, initial_radius(params), mesh)
     z, st = solve(problem, problem.cap_state(), solver)
     return adapt(State(problem, z, st), mesh, solver)
 
 
-def initial_state(params: MesoParams, mesh: MeshOptions, solver: SolverOptions,
-                  symmetric: bool) -> State:
+def initial_state(params: MesoParams, mesh: MeshOptions, solver: NewtonOptions) -> State:
     """Converged state for ``params``: cold start at ell_ec <= ELL_START, then homotopy."""
     if params.ell_ec <= ELL_START:
-        return cold_start(params, mesh, solver, symmetric)
-    state = cold_start(params.with_(ell_ec=ELL_START), mesh, solver, symmetric)
+        return cold_start(params, mesh, solver)
+    state = cold_start(params.with_(ell_ec=ELL_START), mesh, solver)
     return homotopy(state, params, mesh, solver)
 
 
-def resolve(state: State, params: MesoParams, mesh: MeshOptions, solver: SolverOptions,
+def resolve(state: State, params: MesoParams, mesh: MeshOptions, solver: NewtonOptions,
             name: str = "ell_ec", dt: float | None = None) -> State:
     """Solve for new parameters from a neighbouring converged state.
 
@@ -137,20 +138,20 @@ def resolve(state: State, params: MesoParams, mesh: MeshOptions, solver: SolverO
     guess is the first-order (tangent) predictor z + dt dz/dt, dz/dt = -J^-1 dG/dt.
     """
     old = state.problem
-    new = MesoProblem(params, old.X, old.i_pin, old.symmetric)
+    new = MesoProblem(params, old.X, old.i_pin)
     z0 = state.z.copy()
     if dt is not None:
         _, J = old.residual_jacobian(state.z)
         zp = z0 - dt * J.solve(old.dresidual(state.z, name))
         z0 = zp if new.admissible(zp) else z0
-    z, st = solve(new, z0, solver, SolverStats())
-    st_all = SolverStats()
+    z, st = solve(new, z0, solver, NewtonStats())
+    st_all = NewtonStats()
     st_all.merge(state.stats)
     st_all.merge(st)
     return adapt(State(new, z, st_all), mesh, solver)
 
 
-def homotopy(state: State, target: MesoParams, mesh: MeshOptions, solver: SolverOptions,
+def homotopy(state: State, target: MesoParams, mesh: MeshOptions, solver: NewtonOptions,
              max_steps: int = 200) -> State:
     """Natural continuation in log ell_ec from ``state`` to ``target`` with adaptive steps."""
     t, t_end = math.log(state.params.ell_ec), math.log(target.ell_ec)
@@ -174,51 +175,28 @@ def homotopy(state: State, target: MesoParams, mesh: MeshOptions, solver: Solver
 
 @dataclass
 class MesoEquilibrium:
-    """An equilibrium drop of the mesoscopic model (whole domain) and its diagnostics."""
+    """An equilibrium drop of the mesoscopic model (whole domain) and its diagnostics.
+
+    The scalar results (``scalars``, also as attributes: ``res.theta_L_deg``) carry the names
+    of softwet.vocabulary, shared with the neo-Hookean model.
+    """
 
     params: MesoParams
     x: np.ndarray
     h: np.ndarray
     xi: np.ndarray
     u: np.ndarray
-    pressure: float
-    energy: float
-    energy_parts: dict[str, float]
-    geometry: dict[str, float]
-    contact: dict[str, float]
-    stats: SolverStats
-    symmetric: bool
+    scalars: dict[str, Any]
+    angle: dict[str, float]
+    stats: NewtonStats
     mesh: MeshOptions = field(default_factory=MeshOptions)
     warnings: list[str] = field(default_factory=list)
 
-    # -- scalars --------------------------------------------------------------------------------
-    @property
-    def theta_L_deg(self) -> float:
-        return self.geometry["theta_L_deg"]
-
-    @property
-    def r(self) -> float:
-        return self.geometry["r"]
-
-    @property
-    def ell_ec_over_r(self) -> float:
-        return self.params.ell_ec / self.r
-
-    @property
-    def ridge_height(self) -> float:
-        return self.geometry["ridge_height"]
-
-    @property
-    def volume(self) -> float:
-        return float(np.trapezoid(self.h - self.params.h_a, self.x))
-
-    @property
-    def xi_integral(self) -> float:
-        return float(np.trapezoid(self.xi, self.x))
-
-    @property
-    def admissible(self) -> bool:
-        return not self.warnings
+    def __getattr__(self, name: str) -> Any:
+        scalars = self.__dict__.get("scalars", {})
+        if name in scalars:
+            return scalars[name]
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     # -- profiles on element midpoints ----------------------------------------------------------
     @property
@@ -236,33 +214,46 @@ class MesoEquilibrium:
     @property
     def mu(self) -> np.ndarray:
         """Mesoscopic surface-chemical potential (eq:meso-mu) per element."""
-        return WettingPotential(self.params.surface, self.params.h_a).mu(self._h_mid(), self.lam)
+        return self.params.wetting.mu(self._h_mid(), self.lam)
 
     @property
     def Upsilon(self) -> np.ndarray:
         """Mesoscopic surface tension (eq:meso-upsilon) per element."""
-        wp = WettingPotential(self.params.surface, self.params.h_a)
-        return wp.Upsilon(self._h_mid(), self.lam)
+        return self.params.wetting.Upsilon(self._h_mid(), self.lam)
+
+    @property
+    def u_rel(self) -> np.ndarray:
+        """u - (lam_inf - 1) X with the Lagrangian X = x - u (u is Eulerian, docs/meso.md)."""
+        return self.u - (self.params.surface.lam_inf - 1.0) * (self.x - self.u)
 
     def summary(self) -> dict[str, Any]:
-        """The scalar results (JSON-ready)."""
-        out = {"theta_L_deg": self.theta_L_deg, "r": self.r, "ell_ec_over_r": self.ell_ec_over_r,
-               "ridge_height": self.ridge_height, "xi_integral": self.xi_integral,
-               "volume": self.volume, "energy": self.energy, "pressure": self.pressure,
-               "theta_max_slope_deg": self.geometry["theta_max_slope_deg"],
-               "theta_Y_inf_deg": self.params.theta_Y_inf,
-               "converged": self.stats.converged, "admissible": self.admissible,
-               "nodes": int(self.x.size)}
-        out.update({f"energy_{k}": v for k, v in self.energy_parts.items()})
-        out.update(self.contact)
-        out["stats"] = self.stats.as_dict()
-        out["params"] = self.params.flat()
-        return out
+        """The scalar results (JSON-ready), the solver statistics and the parameters."""
+        return {**self.scalars, "stats": self.stats.as_dict(), "params": self.params.flat()}
 
-    def to_xarray(self):
-        from softwet.io.netcdf import equilibrium_dataset
+    def to_xarray(self) -> xr.Dataset:
+        """Node fields on ``x``, element fields on ``x_mid``, scalars (softwet.io.netcdf)."""
+        from softwet.io.netcdf import result_dataset
 
-        return equilibrium_dataset(self)
+        node = {"h": "film height", "xi": "vertical substrate displacement",
+                "u": "horizontal substrate displacement",
+                "u_rel": "u - (lam_inf - 1) X, X = x - u"}
+        element = {"lam": "surface stretch", "mu": "surface-chemical potential (eq:meso-mu)",
+                   "Upsilon": "mesoscopic surface tension (eq:meso-upsilon)"}
+        data = {k: ("x", getattr(self, k), {"long_name": v}) for k, v in node.items()}
+        data |= {k: ("x_mid", getattr(self, k), {"long_name": v}) for k, v in element.items()}
+        coords = {"x": ("x", self.x, {"long_name": "position (nodes)", **_length()}),
+                  "x_mid": ("x_mid", self.x_mid,
+                            {"long_name": "position (element midpoints)", **_length()})}
+        extra = {f"mesh_{k}": v for k, v in asdict(self.mesh).items()}
+        extra |= {f"angle_{k}": v for k, v in self.angle.items()}
+        if self.warnings:
+            extra["warnings"] = "; ".join(self.warnings)
+        return result_dataset("meso_equilibrium", "meso", self.scalars, self.params.flat(),
+                              data=data, coords=coords, stats=self.stats.as_dict(), attrs=extra)
+
+
+def _length() -> dict[str, str]:
+    return {"units": "1", "dimension": "length"}
 
 
 def _one_sided(xm: np.ndarray, v: np.ndarray, x0: float, lo: float, hi: float,
@@ -273,28 +264,36 @@ def _one_sided(xm: np.ndarray, v: np.ndarray, x0: float, lo: float, hi: float,
     return float(c[1] if deriv else c[2])
 
 
-def _contact_diagnostics(res: MesoEquilibrium, delta: float) -> dict[str, float]:
-    """One-sided stretch, mu, Upsilon and solid slopes at the right ridge tip.
+def contact_values(params: MesoParams, x: np.ndarray, xi: np.ndarray, u: np.ndarray,
+                   angle: dict[str, float], delta: float) -> dict[str, float]:
+    """One-sided stretch, mu, Upsilon and solid directions at the right ridge tip; Neumann.
 
     The contact-line region has a width of a few h_a; the one-sided values are quadratic fits on
     [delta, 4 delta] from the tip on each side, extrapolated to the tip (as theta_L is the
     extrapolation of the cap's arc), so that they are the macroscopic one-sided limits.
     """
-    s = res.params.surface
-    xm, lam = res.x_mid, res.lam
-    xt = res.geometry["x_tip_right"]
-    slope = np.diff(res.xi) / np.diff(res.x)
-    lam_in = _one_sided(xm, lam, xt, -4 * delta, -delta)
-    lam_out = _one_sided(xm, lam, xt, delta, 4 * delta)
-    d = {"lam_in": lam_in, "lam_out": lam_out,
-         "mu_in": float(s.mu_SL(lam_in)), "mu_out": float(s.mu_SV(lam_out)),
-         "Upsilon_SL_in": float(s.Upsilon_SL(lam_in)),
-         "Upsilon_SV_out": float(s.Upsilon_SV(lam_out)),
-         "slope_in": _one_sided(xm, slope, xt, -4 * delta, -delta),
-         "slope_out": _one_sided(xm, slope, xt, delta, 4 * delta)}
-    d["theta_neumann_deg"] = s.theta_neumann(lam_in, lam_out, d["slope_out"], d["slope_in"])
-    d.update(lam_min=float(lam.min()), lam_max=float(lam.max()))
-    return d
+    s = params.surface
+    dx = np.diff(x)
+    xm = (x[1:] + x[:-1]) / 2
+    lam = lam_of(np.diff(xi) / dx, np.diff(u) / dx, params.long_wave)
+    xt = angle["x_tip_right"]
+    slope = np.diff(xi) / dx
+    lam_SL = _one_sided(xm, lam, xt, -4 * delta, -delta)
+    lam_SV = _one_sided(xm, lam, xt, delta, 4 * delta)
+    slope_SL = _one_sided(xm, slope, xt, -4 * delta, -delta)
+    slope_SV = _one_sided(xm, slope, xt, delta, 4 * delta)
+    d_SL, d_SV = np.array([1.0, slope_SL]), np.array([1.0, slope_SV])
+    theta = math.radians(angle["theta_L_deg"])
+    return {"lam_SL": lam_SL, "lam_SV": lam_SV,
+            "mu_SL": float(s.mu_SL(lam_SL)), "mu_SV": float(s.mu_SV(lam_SV)),
+            "Upsilon_SL": float(s.Upsilon_SL(lam_SL)), "Upsilon_SV": float(s.Upsilon_SV(lam_SV)),
+            "phi_SL_deg": math.degrees(math.atan(slope_SL)),
+            "phi_SV_deg": math.degrees(math.atan(slope_SV)),
+            "theta_neumann_deg": s.theta_neumann(lam_SL, lam_SV, slope_SV, slope_SL),
+            "neumann_residual": s.neumann_residual(theta, lam_SL, lam_SV,
+                                                   d_SL / np.linalg.norm(d_SL),
+                                                   d_SV / np.linalg.norm(d_SV)),
+            "lam_min": float(lam.min()), "lam_max": float(lam.max())}
 
 
 def result_from_state(state: State, mesh: MeshOptions) -> MesoEquilibrium:
@@ -307,35 +306,47 @@ def result_from_state(state: State, mesh: MeshOptions) -> MesoEquilibrium:
     m = pr.multiplicity
     parts = {k: m * v for k, v in E.parts(y, pr.par).items()}
     e_flat = m * E.value(flat.ravel(), pr.par)
-    geom = liquid_angle(x, h, xi, p.h_a, p.long_wave)
-    res = MesoEquilibrium(params=p, x=x, h=h, xi=xi, u=u, pressure=float(z[pr.N]),
-                          energy=sum(parts.values()) - e_flat, energy_parts=parts, geometry=geom,
-                          contact={}, stats=state.stats, symmetric=pr.symmetric, mesh=mesh)
-    res.contact = _contact_diagnostics(res, CONTACT_DELTA * p.h_a)
-    lam = res.lam
-    if lam.min() <= LAM_CONVEX_MIN:
-        res.warnings.append(f"stretch lam = {lam.min():.4g} <= {LAM_CONVEX_MIN}: lam*gamma(lam) is "
-                            "not convex there (thermodynamically inadmissible)")
+    angle = liquid_angle(x, h, xi, p.h_a, p.long_wave)
+    r = angle["r"]
+    x_cl = angle["x_cl_right"]
+    lam_inf = p.surface.lam_inf
+    u_cl = float(np.interp(x_cl, x, u - (lam_inf - 1.0) * (x - u)))
+    contact = contact_values(p, x, xi, u, angle, CONTACT_DELTA * p.h_a)
+    warn = []
+    if contact["lam_min"] <= LAM_CONVEX_MIN:
+        warn.append(f"stretch lam = {contact['lam_min']:.4g} <= {LAM_CONVEX_MIN}: lam*gamma(lam) "
+                    "is not convex there (thermodynamically inadmissible)")
+    lam = lam_of(np.diff(xi) / np.diff(x), np.diff(u) / np.diff(x), p.long_wave)
     c = p.surface.cos_theta_Y(lam)
     if np.any(np.abs(c) >= 1):
-        res.warnings.append("the local Young angle leaves partial wetting: |cos theta_Y(lam)| >= 1 "
-                            f"for lam in [{lam.min():.4g}, {lam.max():.4g}]")
-    for w in res.warnings:
+        warn.append("the local Young angle leaves partial wetting: |cos theta_Y(lam)| >= 1 "
+                    f"for lam in [{lam.min():.4g}, {lam.max():.4g}]")
+    scalars = {"theta_L_deg": angle["theta_L_deg"], "theta_Y_inf_deg": p.theta_Y_inf_deg,
+               "theta_neumann_deg": contact.pop("theta_neumann_deg"), "r": r,
+               "ell_ec": p.ell_ec, "ell_ec_over_r": p.ell_ec / r,
+               "ridge_height": angle["ridge_height"], **contact, "u_cl": u_cl,
+               "energy": sum(parts.values()) - e_flat,
+               "volume": float(np.trapezoid(h - p.h_a, x)), "pressure": float(z[pr.N]),
+               "converged": state.stats.converged, "admissible": not warn,
+               "xi_integral": float(np.trapezoid(xi, x)),
+               "theta_max_slope_deg": angle["theta_max_slope_deg"], "nodes": int(x.size),
+               **{f"energy_{k}": v for k, v in parts.items()}}
+    for w in warn:
         warnings.warn(w, RuntimeWarning, stacklevel=3)
-    return res
+    return MesoEquilibrium(params=p, x=x, h=h, xi=xi, u=u, scalars=scalars, angle=angle,
+                           stats=state.stats, mesh=mesh, warnings=warn)
 
 
 def equilibrium(params: MesoParams | None = None, *, mesh: MeshOptions | None = None,
-                solver: SolverOptions | None = None, symmetric: bool = True,
-                **changes: Any) -> MesoEquilibrium:
+                solver: NewtonOptions | None = None, **changes: Any) -> MesoEquilibrium:
     """Equilibrium drop at fixed volume.
 
     Parameters may be given as a MesoParams and/or as keyword changes, e.g.
-    ``equilibrium(ell_ec=0.1, lam_inf=1.2, gamma_SV1=1.0)``. ``symmetric`` solves on the half
-    domain x >= 0 (mirror symmetry; the default), otherwise on the whole domain with the drop's
+    ``equilibrium(ell_ec=0.1, lam_inf=1.2, gamma_SV1=1.0)``. By default the half domain x >= 0
+    is solved (mirror symmetry); ``full_domain=True`` solves the whole domain with the drop's
     centre pinned. Raises ConvergenceError (with the residual history) if no solution is found.
     """
     params = (params or MesoParams()).with_(**changes)
     mesh = mesh or MeshOptions()
-    solver = solver or SolverOptions()
-    return result_from_state(initial_state(params, mesh, solver, symmetric), mesh)
+    solver = solver or NEWTON
+    return result_from_state(initial_state(params, mesh, solver), mesh)

@@ -1,0 +1,170 @@
+"""Initial states of the mesoscopic dynamics: a drop (circular cap), a film, a bare substrate.
+
+Each returns the nodes x, the fields h, xi, u on them and the period (None on open domains);
+``initial_condition`` also returns the settings that define the state (its defaults resolved),
+which the run's checkpoint stores to refuse a resume with other settings.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, replace
+from typing import Any
+
+import numpy as np
+
+from softwet.errors import ParameterError
+from softwet.meso.mesh import MeshOptions, graded_mesh
+from softwet.meso.params import MesoParams
+from softwet.meso.problem import H_PIN
+
+INITIAL = ("cap", "film", "substrate")
+CAP_MARGIN = 40.0  # h_a beyond the contact line's travel covered by the fine mesh window
+SUBSTRATE_BUMP = (0.01, 0.3)  # amplitude and width (standard deviation) of the xi bump
+MESH = MeshOptions()
+
+Initial = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float | None]
+
+
+def _periodic(x: np.ndarray, periodic: bool) -> tuple[np.ndarray, float | None]:
+    """Nodes on [x0, x1]; periodic: drop the last node, period x1 - x0."""
+    return (x[:-1], float(x[-1] - x[0])) if periodic else (x, None)
+
+
+def default_angle(params: MesoParams) -> float:
+    """1.5 theta_Y(lam_inf): a spreading drop."""
+    return 1.5 * params.theta_Y_inf_deg
+
+
+def cap(params: MesoParams, initial_angle: float | None = None, mesh: MeshOptions = MESH,
+        periodic: bool = False) -> Initial:
+    """Circular cap of volume ``params.volume_value`` at ``initial_angle`` (deg) on the flat
+    prestretched substrate, its edge smoothed over ~h_a as in MesoProblem.cap_state.
+
+    The fine mesh window covers the contact line's travel from the initial half-width to the one
+    at Young's angle theta_Y(lam_inf), plus CAP_MARGIN h_a. The cap radius is adjusted so that
+    the discrete volume is exact.
+    """
+    th_deg = default_angle(params) if initial_angle is None else initial_angle
+    if not 0 < th_deg < 90:
+        raise ParameterError("initial_angle", th_deg, "0 < initial_angle < 90 degrees")
+    th, h_a, V = math.radians(th_deg), params.h_a, params.volume_value
+    geom = params.geom
+    r0 = geom.cap_half_width(V, th)
+    rY = geom.cap_half_width(V, math.radians(params.theta_Y_inf_deg))
+    half = abs(rY - r0) / 2 + CAP_MARGIN * h_a
+    opts = replace(mesh, window=max(mesh.window, half / h_a))
+    x, _ = graded_mesh((r0 + rY) / 2, h_a, params.ell_ec, opts, full=True,
+                       L=mesh.domain_length(max(r0, rY), params.ell_ec))
+    x, period = _periodic(x, periodic)
+    w = geom.nodal_weights(x if period is None else np.append(x, x[0] + period))
+    if period is not None:  # node 0 is also the end of the period
+        w = np.append(w[0] + w[-1], w[1:-1])
+    s = h_a / math.log(2.0)  # h = H_PIN h_a where the cap meets the base
+
+    def profile(r: float) -> np.ndarray:
+        c = geom.cap_height(x, r, th)
+        return h_a + (H_PIN - 1) * s * np.logaddexp(0.0, c / s)
+
+    r = r0
+    for _ in range(30):  # volume ~ r^2
+        v = float(np.dot(w, profile(r) - h_a))
+        if abs(v / V - 1) < 1e-14:
+            break
+        r *= math.sqrt(V / v)
+    du = params.surface.du_inf
+    return x, profile(r), np.zeros_like(x), du * x, period
+
+
+def d2f_dh2(params: MesoParams, h: float) -> float:
+    """d2f/dh2 of the wetting potential at the prestretch (negative: spinodal; for eq:fhlambda
+    at h > 2^(1/3) h_a), from its one symbolic expression (softwet.physics.wetting)."""
+    return float(params.wetting.d2f_dh2(h, params.surface.lam_inf))
+
+
+def spinodal_wavelength(params: MesoParams, h0: float) -> float:
+    """Fastest-growing wavelength 2 pi sqrt(2 gamma_LV / -f''(h0)) of a flat film on a rigid
+    substrate (thin-film linear stability of eq:graddyn1)."""
+    fpp = d2f_dh2(params, h0)
+    if fpp >= 0:
+        raise ParameterError("film_height", h0 / params.h_a,
+                             f"> 2^(1/3) = {2 ** (1 / 3):.4f} (in h_a; spinodal, d2f/dh2 < 0)")
+    return 2 * math.pi * math.sqrt(2 * params.surface.gamma_LV / -fpp)
+
+
+def film(params: MesoParams, film_height: float = 3.0, amplitude: float = 1e-3, seed: int = 0,
+         length: float | None = None, dx: float = 0.5, periodic: bool = True) -> Initial:
+    """Flat film of mean height ``film_height`` h_a with a random perturbation.
+
+    The perturbation is a sum of Fourier modes of the domain with wavenumbers up to twice the
+    marginal one, sqrt(-f''/gamma_LV), normal random coefficients (``seed``) and RMS
+    ``amplitude * film_height * h_a``. Uniform mesh of spacing ``dx`` h_a on [0, length]; the
+    default length is 100 spinodal wavelengths (about 100 drops form).
+    """
+    h_a = params.h_a
+    h0 = film_height * h_a
+    lam_s = spinodal_wavelength(params, h0)
+    L = 100 * lam_s if length is None else length
+    if not (math.isfinite(L) and L > 0):
+        raise ParameterError("length", L, "a finite value > 0")
+    if not (math.isfinite(dx) and dx > 0):
+        raise ParameterError("film_dx", dx, "a finite value > 0")
+    if not (math.isfinite(amplitude) and 0 <= amplitude < 0.5):
+        raise ParameterError("amplitude", amplitude, "0 <= amplitude < 0.5")
+    n = max(int(math.ceil(L / (dx * h_a))), 8)
+    x, period = _periodic(np.linspace(0.0, L, n + 1), periodic)
+    k_c = math.sqrt(-d2f_dh2(params, h0) / params.surface.gamma_LV)
+    J = min(max(int(2 * k_c * L / (2 * math.pi)), 1), n // 2 - 1)
+    a, b = np.random.default_rng(seed).standard_normal((2, J))
+    c = np.zeros(n // 2 + 1, complex)
+    c[1: J + 1] = a - 1j * b
+    pert = np.fft.irfft(c, n)  # sum of a_j cos(k_j x) + b_j sin(k_j x), k_j = 2 pi j / L
+    if not periodic:
+        pert = np.append(pert, pert[0])
+    rms = float(np.sqrt(np.mean(pert**2)))
+    h = h0 + (amplitude * h0 / rms) * pert if rms > 0 else np.full_like(x, h0)
+    return x, h, np.zeros_like(x), params.surface.du_inf * x, period
+
+
+def substrate(params: MesoParams, mesh: MeshOptions = MESH,
+              periodic: bool = False) -> Initial:
+    """No drop (h = h_a) on a substrate with a Gaussian bump xi = 0.01 exp(-x^2 / (2 0.3^2)).
+
+    Its integral relaxes as exp(-kappa t / zeta) (sec:mesomodel-summ). Uniform mesh on
+    [-L, L], L = mesh.domain_length(1, ell_ec), spacing min(0.3, ell_ec) / 10 (at least
+    mesh.dx_cl h_a).
+    """
+    amp, width = SUBSTRATE_BUMP
+    L = mesh.domain_length(1.0, params.ell_ec)
+    dx = max(min(width, params.ell_ec) / 10, mesh.dx_cl * params.h_a)
+    n = int(math.ceil(2 * L / dx))
+    x, period = _periodic(np.linspace(-L, L, n + 1), periodic)
+    xi = amp * np.exp(-(x**2) / (2 * width**2))
+    return x, np.full_like(x, params.h_a), xi, params.surface.du_inf * x, period
+
+
+def initial_condition(params: MesoParams, initial: str = "cap", *,
+                      initial_angle: float | None = None, film_height: float | None = None,
+                      amplitude: float = 1e-3, seed: int = 0, periodic: bool | None = None,
+                      length: float | None = None, film_dx: float = 0.5,
+                      mesh: MeshOptions = MESH) -> tuple[Initial, dict[str, Any]]:
+    """The initial state and the settings that define it (defaults resolved)."""
+    if initial not in INITIAL:
+        raise ParameterError("initial", initial, f"one of {', '.join(INITIAL)}")
+    periodic = (initial == "film") if periodic is None else bool(periodic)
+    meshs = {f"mesh_{k}": v for k, v in asdict(mesh).items()}
+    if initial == "cap":
+        angle = default_angle(params) if initial_angle is None else float(initial_angle)
+        settings: dict[str, Any] = {"initial_angle": angle, **meshs}
+        ic = cap(params, angle, mesh, periodic)
+    elif initial == "film":
+        hf = 3.0 if film_height is None else float(film_height)
+        L = 100 * spinodal_wavelength(params, hf * params.h_a) if length is None else length
+        settings = {"film_height": hf, "amplitude": amplitude, "seed": seed, "length": L,
+                    "film_dx": film_dx}
+        ic = film(params, hf, amplitude, seed, L, film_dx, periodic)
+    else:
+        settings = dict(meshs)
+        ic = substrate(params, mesh, periodic)
+    return ic, {"initial": initial, "periodic": periodic, **settings}
+

@@ -1,0 +1,138 @@
+"""The geometry seam: what both models' energies need to know about the shape of the problem.
+
+A geometry is one object. Each model's energy consumes it and nothing else geometric:
+
+* ``measure(s, xp)``: the factor of the integration measure at the in-plane position s (the
+  current x in the Eulerian meso model, the reference X in the Lagrangian neo-Hookean bulk): 1
+  in the plane, where everything is per unit length of the ridge;
+* ``out_of_plane_stretch(X, x, xp)``: the stretch normal to the computed plane of a material
+  point with reference and current in-plane positions X and x: 1 in plane strain;
+* ``area_stretch(lam, X, x, xp)``: the area stretch of the surface, lam (eq:stretch) times the
+  out-of-plane stretch: lam in the plane, where the surface energies gamma(lam) depend on the
+  one stretch (eq:rheology);
+* ``bulk_invariants(F, X, x, xp)``: I_1 - 3 and det of the 3D deformation gradient of the
+  substrate from its in-plane part F (the neo-Hookean energy, eq:Echi): tr F F^T - 2 and det F
+  in plane strain;
+* ``nodal_weights(x)``: lumped quadrature weights of piecewise-linear fields on nodes x
+  (liquid volume, Winkler energy, mass matrix of the dynamics);
+* the drop's cap: ``cap_volume``, ``cap_surface``, ``cap_half_width``, ``cap_height`` and the Laplace pressure
+  ``laplace_pressure`` of a circular cap (plane) meeting the base at angle theta.
+
+Functions taking ``xp`` work on numpy arrays, sympy symbols and NGSolve coefficient functions
+alike (the meso energy is built symbolically, the neo-Hookean one in NGSolve), so each
+geometry's formulas are written once. Adding a geometry means adding a subclass here and
+registering it in GEOMETRIES.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, ClassVar
+
+import numpy as np
+
+from softwet.errors import ParameterError
+
+
+class Geometry:
+    """Interface of a geometry (see the module docstring); instances are stateless."""
+
+    name: ClassVar[str] = ""
+
+    def measure(self, s: Any, xp: Any = np) -> Any:
+        raise NotImplementedError
+
+    def out_of_plane_stretch(self, X: Any, x: Any, xp: Any = np) -> Any:
+        raise NotImplementedError
+
+    def area_stretch(self, lam: Any, X: Any, x: Any, xp: Any = np) -> Any:
+        return lam * self.out_of_plane_stretch(X, x, xp)
+
+    def nodal_weights(self, x: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def cap_volume(self, r: float, theta: float) -> float:
+        raise NotImplementedError
+
+    def bulk_invariants(self, F: Any, X: Any, x: Any, xp: Any) -> tuple[Any, Any]:
+        raise NotImplementedError
+
+    def cap_surface(self, r: float, theta: float) -> float:
+        raise NotImplementedError
+
+    def laplace_pressure(self, gamma_LV: Any, r: Any, theta: Any, xp: Any = math) -> Any:
+        raise NotImplementedError
+
+    def cap_half_width(self, volume: float, theta: float) -> float:
+        """Half-width of the cap of ``volume`` at angle theta (rad)."""
+        raise NotImplementedError
+
+    def cap_height(self, x: np.ndarray, r: float, theta: float) -> np.ndarray:
+        """Height of the circular cap of half-width r at angle theta (rad) above its base (<= 0
+        outside it): sqrt(rho^2 - x^2) - rho cos theta, rho = r / sin theta."""
+        rho = r / math.sin(theta)
+        return np.sqrt(np.maximum(rho**2 - np.asarray(x) ** 2, 0.0)) - rho * math.cos(theta)
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}()"
+
+    def __eq__(self, other: object) -> bool:
+        return type(self) is type(other)
+
+    def __hash__(self) -> int:
+        return hash(type(self))
+
+
+class Plane(Geometry):
+    """The paper's geometry: a 2D drop (a liquid ridge) on a plane-strain substrate."""
+
+    name: ClassVar[str] = "plane"
+
+    def measure(self, s: Any, xp: Any = np) -> Any:
+        return 1
+
+    def out_of_plane_stretch(self, X: Any, x: Any, xp: Any = np) -> Any:
+        return 1
+
+    def area_stretch(self, lam: Any, X: Any, x: Any, xp: Any = np) -> Any:
+        return lam
+
+    def cap_half_width(self, volume: float, theta: float) -> float:
+        return math.sqrt(volume / self.cap_volume(1.0, theta))
+
+    def nodal_weights(self, x: np.ndarray) -> np.ndarray:
+        """Trapezoidal (lumped) weights: sum(w * h) is the integral of the linear interpolant."""
+        dx = np.diff(x)
+        w = np.zeros_like(x)
+        w[:-1] += dx / 2
+        w[1:] += dx / 2
+        return w
+
+    def cap_volume(self, r: float, theta: float) -> float:
+        """Area of a circular cap of half-width r meeting the base at angle theta (rad)."""
+        return r**2 * (theta - math.sin(theta) * math.cos(theta)) / math.sin(theta) ** 2
+
+    def cap_surface(self, r: float, theta: float) -> float:
+        """Length of the cap's arc, 2 rho theta (the liquid-vapour surface per unit length)."""
+        return 2 * r * theta / math.sin(theta)
+
+    def bulk_invariants(self, F: Any, X: Any, x: Any, xp: Any) -> tuple[Any, Any]:
+        """Plane strain: I_1 - 3 = tr F F^T - 2, J = det F."""
+        return xp.InnerProduct(F, F) - 2, xp.Det(F)
+
+    def laplace_pressure(self, gamma_LV: Any, r: Any, theta: Any, xp: Any = math) -> Any:
+        """gamma_LV / rho = gamma_LV sin(theta) / r (one principal curvature)."""
+        return gamma_LV * xp.sin(theta) / r
+
+
+#: the geometries by name (``geometry=`` in both models)
+GEOMETRIES: dict[str, Geometry] = {g.name: g for g in (Plane(),)}
+
+
+def geometry(name: str | Geometry) -> Geometry:
+    """The geometry called ``name`` (or ``name`` itself if it is one)."""
+    if isinstance(name, Geometry):
+        return name
+    if name not in GEOMETRIES:
+        raise ParameterError("geometry", name, "one of " + ", ".join(GEOMETRIES))
+    return GEOMETRIES[name]
