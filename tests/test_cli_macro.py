@@ -17,7 +17,7 @@ from softwet.io.netcdf import read_netcdf
 
 REQUIRED = {"theta_L_deg", "r", "ell_ec_over_r", "ridge_height", "lam_SL", "lam_SV", "mu_SL",
             "mu_SV", "neumann_residual", "substrate_area_change", "levels", "elements", "dofs",
-            "converged", "seconds", "parameters"}
+            "converged", "seconds", "params"}
 
 
 def invoke(*args: str) -> Result:
@@ -47,7 +47,7 @@ def test_defaults_are_the_library_defaults(monkeypatch) -> None:
     assert res.exit_code == 3 and "stop here" in res.stderr
     assert seen["params"] == macro.MacroParams()
     assert seen["refine_opts"] == macro.RefineOptions()
-    assert seen["newton_opts"] == macro.NewtonOptions()
+    assert seen["newton_opts"] == macro.NEWTON
     res = invoke("macro", "equilibrium", "--help")
     assert f"[default: {macro.RefineOptions().levels}]" in res.stdout
 
@@ -69,7 +69,7 @@ def test_equilibrium_json(eq_run) -> None:
     assert out["converged"] is True and out["levels"] == 2
     assert 10 < out["theta_L_deg"] < 25
     assert abs(out["substrate_area_change"]) < 1e-8
-    assert out["parameters"]["ell_ec"] == 0.1
+    assert out["params"]["ell_ec"] == 0.1
     assert len(out["level_stats"]) == 3
 
 
@@ -80,7 +80,7 @@ def test_equilibrium_files(eq_run) -> None:
     assert res.exit_code == 0, res.output
     ds = read_netcdf(d / "eq.nc")
     assert {"xi", "lam", "u_rel", "grid_x", "grid_y"} <= set(ds.data_vars)
-    assert math.isclose(ds.attrs["theta_L_deg"], json.loads(res.stdout)["theta_L_deg"])
+    assert math.isclose(float(ds["theta_L_deg"]), json.loads(res.stdout)["theta_L_deg"])
     vtu = (d / "vtk" / "eq.vtu").read_bytes()  # XML with appended binary data
     assert vtu.startswith(b"<?xml") and b"UnstructuredGrid" in vtu
     assert (d / "fig" / "eq.png").stat().st_size > 1000
@@ -95,7 +95,7 @@ def test_prescribed_angle_from_config(tmp_path) -> None:
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout)
     assert out["theta_L_deg"] == pytest.approx(30.0, abs=1e-9)  # the option wins over the file
-    assert out["levels"] == 2 and out["parameters"]["prescribed_angle"] == 30.0
+    assert out["levels"] == 2 and out["params"]["prescribed_angle"] == 30.0
 
 
 def test_table_full_domain(tmp_path) -> None:
@@ -149,7 +149,7 @@ def test_chain(tmp_path) -> None:
     theta = ds["theta_L_deg"].values
     assert theta[1] < theta[0]  # softer substrate, lower angle
     assert (tmp_path / "c.png").stat().st_size > 1000
-    plot_macro_chain(ds, tmp_path / "again.png")  # Young's angle from the attributes
+    plot_macro_chain(ds, tmp_path / "again.png")  # Young's angle from the file
     assert (tmp_path / "again.png").stat().st_size > 1000
 
 

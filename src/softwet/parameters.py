@@ -22,7 +22,7 @@ class Spec:
     """What a parameter may be: type, range and the help shown by ``--help``."""
 
     help: str
-    kind: type = float          # float, int, bool or str
+    kind: type = float          # float, int, bool, str or list (of floats)
     lo: float | None = None
     hi: float | None = None
     lo_open: bool = False       # lo excluded
@@ -42,6 +42,8 @@ class Spec:
             return "true or false"
         if self.kind is str:
             return "a string"
+        if self.kind is list:
+            return "a list of finite numbers"
         noun = "an integer" if self.kind is int else "a finite number" if self.finite else "a number"
         name = name.rsplit(".", 1)[-1]
         lo = "" if self.lo is None else f"{self.lo:g} {'<' if self.lo_open else '<='} "
@@ -69,6 +71,12 @@ class Spec:
             if not isinstance(value, str) or (self.choices is not None and value not in self.choices):
                 raise bad
             return value
+        if self.kind is list:
+            if not isinstance(value, list | tuple) or not all(
+                    isinstance(v, Real) and not isinstance(v, bool) and math.isfinite(v)
+                    for v in value):
+                raise bad
+            return [float(v) for v in value]
         if isinstance(value, bool) or not isinstance(value, Real):
             raise bad
         if self.kind is int:

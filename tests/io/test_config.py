@@ -4,8 +4,16 @@ from __future__ import annotations
 
 import pytest
 
+from softwet.cli.meso import equilibrium_cmd
 from softwet.errors import ParameterError
-from softwet.io.config import load_config
+from softwet.io import config
+
+#: the options and tables of `softwet meso equilibrium`
+OPTIONS = [p.name for p in equilibrium_cmd.params if p.name]
+
+
+def load_config(path, allowed=OPTIONS):
+    return config.load_config(path, allowed, equilibrium_cmd.tables)
 
 TOML = """
 ell-ec = 0.3

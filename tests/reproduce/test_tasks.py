@@ -92,7 +92,7 @@ def test_meso_at_angle_not_bracketed() -> None:
 def test_macro_at_angle_hits_16_deg_on_a_coarse_mesh() -> None:
     ds = tasks.macro_at_angle(THETA_COMPARE, 0.1, 10.0, levels=4, ell_resolution=0.0,
                               **surface_kwargs(1.0, 1.0))
-    assert abs(ds.attrs["theta_L_deg"] - THETA_COMPARE) < 0.05
+    assert abs(float(ds["theta_L_deg"]) - THETA_COMPARE) < 0.05
     assert ds.attrs["theta_target"] == THETA_COMPARE and ds.attrs["iterations"] >= 1
     assert ds.attrs["ell_ec"] == pytest.approx(float(ds["iteration_ell_ec"][-1]))
     assert 0.3 < ds.attrs["ell_ec"] < 3.0

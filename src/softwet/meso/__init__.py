@@ -15,7 +15,7 @@ _EXPORTS = {"equilibrium": "equilibria", "MesoEquilibrium": "equilibria", "NEWTO
             "evolve": "evolution", "output_times": "evolution", "EvolveError": "runfile",
             "MesoParams": "params", "CONTINUATION": "params", "MeshOptions": "mesh",
             "Kinetics": "dynamics", "StepOptions": "integrate",
-            "spinodal_wavelength": "initial"}
+            "spinodal_wavelength": "initial", "dissipated": "diagnostics"}
 
 __all__ = [*_EXPORTS, "NewtonOptions"]
 

@@ -15,8 +15,7 @@ import xarray as xr
 
 from softwet.analysis.contact_angle import liquid_angle
 from softwet.meso.dynamics import MesoDynamics
-from softwet.meso.params import MesoParams
-from softwet.meso.problem import H_PIN
+from softwet.meso.params import H_PIN, MesoParams
 
 
 def drops(h: np.ndarray, w: np.ndarray, h_a: float, periodic: bool) -> tuple[int, float, float]:

@@ -20,7 +20,6 @@ n-1 to node 0 across the period; u = u'_inf x + v with v periodic.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -30,23 +29,10 @@ from scipy.linalg.lapack import dgbtrf, dgbtrs
 
 from softwet.errors import ParameterError
 from softwet.meso.energy import NFIELD, MesoEnergy
+from softwet.meso.options import Kinetics
 from softwet.meso.params import MesoParams
-from softwet.parameters import check, param
 
 NDYN = 4  # h, xi, v, p per node
-
-
-@dataclass(frozen=True)
-class Kinetics:
-    """Liquid viscosity eta (mobility h^3 / (3 eta)) and substrate friction zeta."""
-
-    eta: float = param(1.0, "liquid viscosity eta: mobility h^3 / (3 eta) (eq:graddyn1)", lo=0,
-                       lo_open=True)
-    zeta: float = param(1.0, "substrate friction zeta (eq:graddyn2, eq:graddyn3)", lo=0,
-                        lo_open=True)
-
-    def __post_init__(self) -> None:
-        check(self)
 
 
 class BandedLU:
@@ -71,9 +57,9 @@ class BandedLU:
 class MesoDynamics:
     """The semi-discrete gradient dynamics on nodes ``x`` (``period`` for periodic domains)."""
 
-    def __init__(self, params: MesoParams, x: np.ndarray, kinetics: Kinetics = Kinetics(),
+    def __init__(self, params: MesoParams, x: np.ndarray, kinetics: Kinetics | None = None,
                  period: float | None = None) -> None:
-        self.params, self.kinetics = params, kinetics
+        self.params, self.kinetics = params, kinetics or Kinetics()
         self.x = np.asarray(x, dtype=float)
         self.n = self.x.size
         self.N = NDYN * self.n

@@ -22,14 +22,12 @@ from softwet.analysis.contact_angle import liquid_angle
 from softwet.errors import ConvergenceError
 from softwet.meso.energy import NFIELD, lam_of
 from softwet.meso.mesh import MeshOptions, graded_mesh
+from softwet.meso.options import NEWTON
 from softwet.meso.params import MesoParams
 from softwet.meso.problem import MesoProblem, initial_radius
 from softwet.meso.solver import newton
 from softwet.physics.surface import LAM_CONVEX_MIN
 from softwet.solvers import NewtonOptions, NewtonStats
-
-#: the default Newton options of the mesoscopic model (max norm of the scaled residual)
-NEWTON = NewtonOptions()
 
 #: the stiffest state, from which soft equilibria are reached by homotopy
 ELL_START = 1e-3

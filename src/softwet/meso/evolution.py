@@ -80,6 +80,7 @@ from softwet.meso.dynamics import Kinetics, MesoDynamics
 from softwet.meso.initial import MESH, initial_condition
 from softwet.meso.integrate import BDF2State, IDAState, IntegrationError, State, StepOptions, bdf2
 from softwet.meso.mesh import MeshOptions
+from softwet.meso.options import InitialCondition, RunOptions
 from softwet.meso.params import MesoParams
 from softwet.meso.runfile import (
     FIELDS,
@@ -93,7 +94,6 @@ from softwet.meso.runfile import (
 
 __all__ = ["EvolveError", "evolve", "output_times"]
 
-INTEGRATORS = ("bdf2", "ida")
 MIN_STEADY_STEPS = 5
 KINETICS, STEP = Kinetics(), StepOptions()  # defaults (frozen)
 
@@ -133,8 +133,9 @@ def _ida_module() -> Any:
 
 def evolve(params: MesoParams | None = None, *, kinetics: Kinetics = KINETICS,
            initial: str = "cap", initial_angle: float | None = None,
-           film_height: float | None = None, amplitude: float = 1e-3, seed: int = 0,
-           periodic: bool | None = None, length: float | None = None, film_dx: float = 0.5,
+           film_height: float | None = None, amplitude: float | None = None,
+           seed: int | None = None, periodic: bool | None = None, length: float | None = None,
+           film_dx: float | None = None,
            t_end: float | None = None, snapshots: int = 50, times: Any = None,
            out: str | os.PathLike[str] | None = None,
            checkpoint: str | os.PathLike[str] | None = None, checkpoint_every: float = 60.0,
@@ -156,18 +157,13 @@ def evolve(params: MesoParams | None = None, *, kinetics: Kinetics = KINETICS,
     fails (IDA gives up, or the BDF2 step size falls below ``step.dt_min``).
     """
     params = (params or MesoParams()).with_(**changes)
-    if integrator not in INTEGRATORS:
-        raise ParameterError("integrator", integrator, f"one of {', '.join(INTEGRATORS)}")
-    if until_steady is not None and not (math.isfinite(until_steady) and until_steady > 0):
-        raise ParameterError("until_steady", until_steady, "a finite tolerance > 0")
-    if not checkpoint_every > 0:
-        raise ParameterError("checkpoint_every", checkpoint_every, "> 0 seconds")
+    RunOptions(t_end, snapshots, None if times is None else list(np.ravel(times)),
+               checkpoint_every, until_steady, integrator)  # validates
     ida = _ida_module() if integrator == "ida" else None
     ts = output_times(t_end, snapshots, times)
-    (x, h, xi, u, period), settings = initial_condition(
-        params, initial, initial_angle=initial_angle, film_height=film_height,
-        amplitude=amplitude, seed=seed, periodic=periodic, length=length, film_dx=film_dx,
-        mesh=mesh)
+    ic = InitialCondition(initial, initial_angle, film_height, amplitude, seed, periodic, length,
+                          film_dx)
+    (x, h, xi, u, period), settings = initial_condition(params, ic, mesh)
     system = MesoDynamics(params, x, kinetics, period)
     y0 = system.state(h, xi, u)
     flat = system.free_energy(system.state(np.full_like(x, params.h_a), 0 * x,

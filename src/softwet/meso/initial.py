@@ -15,10 +15,9 @@ import numpy as np
 
 from softwet.errors import ParameterError
 from softwet.meso.mesh import MeshOptions, graded_mesh
-from softwet.meso.params import MesoParams
-from softwet.meso.problem import H_PIN
+from softwet.meso.options import InitialCondition
+from softwet.meso.params import H_PIN, MesoParams
 
-INITIAL = ("cap", "film", "substrate")
 CAP_MARGIN = 40.0  # h_a beyond the contact line's travel covered by the fine mesh window
 SUBSTRATE_BUMP = (0.01, 0.3)  # amplitude and width (standard deviation) of the xi bump
 MESH = MeshOptions()
@@ -143,28 +142,26 @@ def substrate(params: MesoParams, mesh: MeshOptions = MESH,
     return x, np.full_like(x, params.h_a), xi, params.surface.du_inf * x, period
 
 
-def initial_condition(params: MesoParams, initial: str = "cap", *,
-                      initial_angle: float | None = None, film_height: float | None = None,
-                      amplitude: float = 1e-3, seed: int = 0, periodic: bool | None = None,
-                      length: float | None = None, film_dx: float = 0.5,
+def initial_condition(params: MesoParams, ic: InitialCondition,
                       mesh: MeshOptions = MESH) -> tuple[Initial, dict[str, Any]]:
     """The initial state and the settings that define it (defaults resolved)."""
-    if initial not in INITIAL:
-        raise ParameterError("initial", initial, f"one of {', '.join(INITIAL)}")
-    periodic = (initial == "film") if periodic is None else bool(periodic)
+    initial = ic.initial
+    periodic = (initial == "film") if ic.periodic is None else ic.periodic
     meshs = {f"mesh_{k}": v for k, v in asdict(mesh).items()}
     if initial == "cap":
-        angle = default_angle(params) if initial_angle is None else float(initial_angle)
+        angle = default_angle(params) if ic.initial_angle is None else ic.initial_angle
         settings: dict[str, Any] = {"initial_angle": angle, **meshs}
-        ic = cap(params, angle, mesh, periodic)
+        state = cap(params, angle, mesh, periodic)
     elif initial == "film":
-        hf = 3.0 if film_height is None else float(film_height)
-        L = 100 * spinodal_wavelength(params, hf * params.h_a) if length is None else length
+        hf = 3.0 if ic.film_height is None else ic.film_height
+        amplitude = 1e-3 if ic.amplitude is None else ic.amplitude
+        seed = 0 if ic.seed is None else ic.seed
+        film_dx = 0.5 if ic.film_dx is None else ic.film_dx
+        L = 100 * spinodal_wavelength(params, hf * params.h_a) if ic.length is None else ic.length
         settings = {"film_height": hf, "amplitude": amplitude, "seed": seed, "length": L,
                     "film_dx": film_dx}
-        ic = film(params, hf, amplitude, seed, L, film_dx, periodic)
+        state = film(params, hf, amplitude, seed, L, film_dx, periodic)
     else:
         settings = dict(meshs)
-        ic = substrate(params, mesh, periodic)
-    return ic, {"initial": initial, "periodic": periodic, **settings}
-
+        state = substrate(params, mesh, periodic)
+    return state, {"initial": initial, "periodic": periodic, **settings}

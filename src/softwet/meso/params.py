@@ -22,6 +22,8 @@ from softwet.parameters import check, param
 from softwet.physics import GEOMETRIES, POTENTIALS, Geometry, SurfaceEnergies, geometry
 from softwet.physics.wetting import WettingPotential, wetting_potential
 
+#: film height that marks the contact line (and a drop), in units of h_a
+H_PIN = 2.0
 #: the physical parameters the energy depends on (MesoParams.physical)
 PHYSICAL = ("gamma_LV", "gamma_SL0", "gamma_SL1", "gamma_SV0", "gamma_SV1", "lam_inf", "ell_ec",
             "h_a", "volume")

@@ -21,11 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from softwet.meso.energy import BANDS, NFIELD, MesoEnergy
-from softwet.meso.params import MesoParams, parameter_derivatives
+from softwet.meso.params import H_PIN, MesoParams, parameter_derivatives
 from softwet.meso.solver import Bordered
-
-#: film height that marks the contact line, in units of h_a
-H_PIN = 2.0
 
 
 @dataclass

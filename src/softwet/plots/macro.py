@@ -45,7 +45,7 @@ def _surface_line(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def _draw_grid(ax: Any, ds: xr.Dataset) -> None:
     """Deformed reference grid (thin black lines), wetted side shaded, LV interface at theta_L."""
-    theta = math.radians(float(ds.attrs["theta_L_deg"]))
+    theta = math.radians(float(ds["theta_L_deg"]))
     gx, gy = ds["grid_x"].values, ds["grid_y"].values
     xc, yc = _contact_point(ds)
     X_s, x_s, y_s = _surface_line(ds)
@@ -65,7 +65,7 @@ def _draw_grid(ax: Any, ds: xr.Dataset) -> None:
     ax.set_aspect("equal", adjustable="datalim")
     ax.set(xlabel=r"$x/R$", ylabel=r"$y/R$")
     ax.set_title(rf"(a) $\theta_L = {math.degrees(theta):.2f}^\circ$, "
-                 rf"$\ell_{{\rm ec}}/r = {float(ds.attrs['ell_ec_over_r']):.3g}$",
+                 rf"$\ell_{{\rm ec}}/r = {float(ds['ell_ec_over_r']):.3g}$",
                  fontsize=10, loc="left")
     ax.legend(frameon=False, fontsize=8, loc="lower left")
 
@@ -96,8 +96,7 @@ def plot_macro_equilibrium(ds: xr.Dataset, path: str | os.PathLike[str] | None =
     the profiles are scaled by the current contact-line position r; a half-domain result is
     mirrored to x < 0 so the whole drop is shown.
     """
-    a = ds.attrs
-    r, lam_inf = float(a["r"]), float(a["lam_inf"])
+    r, lam_inf = float(ds["r"]), float(ds.attrs["lam_inf"])
     p = _mirrored(ds)
     x, xi, u_rel, lam = _break_at_contact(p["X"], p["x"] / r, p["xi"] / r, p["u_rel"] / r,
                                           p["lam"])
@@ -128,17 +127,9 @@ def plot_macro_equilibrium(ds: xr.Dataset, path: str | os.PathLike[str] | None =
     return fig
 
 
-def young_angle_inf(attrs: dict[str, Any]) -> float:
-    """Young's angle (deg) at lam_inf: the attribute if recorded, else from the surface energies."""
-    if "theta_Y_inf" in attrs:
-        return float(attrs["theta_Y_inf"])
-    from softwet.physics import SurfaceEnergies
-
-    s = SurfaceEnergies(gamma_LV=float(attrs["gamma_LV"]), gamma_SL0=float(attrs["gamma_SL0"]),
-                        gamma_SL1=float(attrs["gamma_SL1"]), gamma_SV1=float(attrs["gamma_SV1"]),
-                        theta_Y0=None, gamma_SV0=float(attrs["gamma_SV0"]),
-                        lam_inf=float(attrs["lam_inf"]))
-    return float(s.theta_Y(s.lam_inf))
+def young_angle_inf(ds: xr.Dataset) -> float:
+    """Young's angle (deg) at lam_inf: the recorded variable (softwet.vocabulary)."""
+    return float(np.ravel(ds["theta_Y_inf_deg"].values)[0])
 
 
 def plot_macro_chain(ds: xr.Dataset, path: str | os.PathLike[str] | None = None) -> Figure:
@@ -153,7 +144,7 @@ def plot_macro_chain(ds: xr.Dataset, path: str | os.PathLike[str] | None = None)
     ax = fig.subplots()
     ax.plot(x, theta, color=MACRO, ls="none", marker="o", ms=4, mfc="none",
             label=r"$\theta_L$ (neo-Hookean)")
-    young = young_angle_inf(ds.attrs)
+    young = young_angle_inf(ds)
     ax.axhline(young, color="k", ls="--", lw=0.9,
                label=rf"$\theta_Y(\lambda_\infty) = {young:.2f}^\circ$")
     theta0 = ds.attrs.get("theta_Y0")

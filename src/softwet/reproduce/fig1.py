@@ -61,11 +61,6 @@ def cases(quick: bool) -> list[Any]:
     return out
 
 
-def _scalar(ds: xr.Dataset, key: str) -> float:
-    """A scalar of either model's Dataset: NH keeps them in attrs, meso as 0-d variables."""
-    return float(ds[key].values) if key in ds.data_vars else float(ds.attrs[key])
-
-
 def nh_profile(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
     """Deformed NH surface (x, y = xi) over the whole drop, the half domain mirrored."""
     x, xi = np.asarray(ds["x"].values, float), np.asarray(ds["xi"].values, float)
@@ -85,7 +80,7 @@ def _summary(model: str, ds: xr.Dataset) -> dict[str, float]:
         x, xi = nh_profile(ds)
     else:
         x, xi = np.asarray(ds["x"].values, float), np.asarray(ds["xi"].values, float)
-    s = {k: _scalar(ds, k) for k in ("theta_L_deg", "r", "ell_ec_over_r", "ridge_height")}
+    s = {k: float(ds[k]) for k in ("theta_L_deg", "r", "ell_ec_over_r", "ridge_height")}
     s["ell_ec"] = float(ds.attrs["ell_ec"])
     s["sink_depth"] = sink_depth(x, xi, s["ridge_height"])
     return s

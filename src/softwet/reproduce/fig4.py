@@ -15,7 +15,7 @@ a remesh).
 
 The soft limit depends on the substrate size once ell_ec exceeds it: the NH substrate is 8R
 wide, the meso domain of the branch grows with ell_ec. Each panel therefore also gets a "pair"
-case (softwet.reproduce.tasks.soft_limit_pair): the NH drop at the softest ell_ec and the meso
+case (softwet.compare.soft_limit_pair): the NH drop at the softest ell_ec and the meso
 drop on the NH's domain at the same ell_ec / r. Items 3 and 4 in the soft limit are checked on
 that common substrate; the plotted (unbounded-meso) differences are reported beside them.
 """
@@ -72,7 +72,7 @@ def cases(quick: bool) -> list[Any]:
                             {"param": "ell_ec", "start": ELL_START, "stop": ELL_STOP,
                              "min_points": 30 if quick else 60, **kw}))
             out.append(Case(case_name(ratio, lam, "pair", quick),
-                            "softwet.reproduce.tasks:soft_limit_pair",
+                            "softwet.compare:soft_limit_pair",
                             {"ell_ec": ELL_STOP, "levels": 5 if quick else 13, **kw}))
     return out
 
@@ -150,8 +150,8 @@ def _pair_checks(ratio: float, lam: float, pair: xr.Dataset, quick: bool) -> dic
     diff = v["nh_theta_L_deg"] - v["meso_theta_L_deg"]
     return {f"{t}_pair_ell_over_r": v["nh_ell_ec_over_r"], f"{t}_pair_L_over_r": v["meso_L_over_r"],
             f"{t}_pair_nh_theta": v["nh_theta_L_deg"], f"{t}_pair_meso_theta": v["meso_theta_L_deg"],
-            f"{t}_pair_lam_in_diff": v["nh_lam_SL"] - v["meso_lam_in"],
-            f"{t}_pair_lam_out_diff": v["nh_lam_SV"] - v["meso_lam_out"],
+            f"{t}_pair_lam_in_diff": v["nh_lam_SL"] - v["meso_lam_SL"],
+            f"{t}_pair_lam_out_diff": v["nh_lam_SV"] - v["meso_lam_SV"],
             f"{t}_soft_matched_diff": diff,
             f"{t}_soft_agree": bool(abs(diff) < AGREE_TOL[quick][1])}
 
@@ -220,8 +220,7 @@ def _dataset(runs: dict[tuple[float, float], dict[str, xr.Dataset]],
     """All curves on (ratio, lam_inf, point) per model, NaN-padded (branches differ in length)."""
     data: dict[str, Any] = {}
     for model in ("nh", "meso"):
-        n = max(ds.sizes["ell_ec" if model == "nh" else "point"] for ds in
-                (r[model] for r in runs.values()))
+        n = max(r[model].sizes["point"] for r in runs.values())
         for var in ("ell_ec", "ell_ec_over_r", "theta_L_deg", "ridge_height"):
             a = np.full((len(RATIOS), len(LAMS), n), np.nan)
             for i, ratio in enumerate(RATIOS):
@@ -238,7 +237,7 @@ def _dataset(runs: dict[tuple[float, float], dict[str, xr.Dataset]],
     ds.attrs.update(figure="fig:transition", quick=int(quick), theta_Y0=THETA_Y0,
                     ratio_meaning="gamma_SV1 / gamma_SL1", models="nh: neo-Hookean chain, meso: "
                     "gradient-dynamics branch (NaN pads the shorter curves); pair_*: both models "
-                    "in the soft limit on the NH substrate (softwet.reproduce.tasks.soft_limit_pair)")
+                    "in the soft limit on the NH substrate (softwet.compare.soft_limit_pair)")
     return ds
 
 

@@ -27,10 +27,8 @@ from softwet.reproduce.fig6 import (
     NH_TOL,
     case_names,
     comparison_cases,
-    meso_contact,
-    meso_u_rel,
+    contact,
     nc_tag,
-    nh_contact,
     sign_checks,
 )
 
@@ -63,8 +61,8 @@ def _surface(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def draw_nh(ax: Any, ds: xr.Dataset) -> None:
     """Deformed grid (black), prestretch-only grid (grey), liquid at theta_L (blue), in units of r."""
-    r, lam = float(ds.attrs["r"]), float(ds.attrs["lam_inf"])
-    theta = math.radians(float(ds.attrs["theta_L_deg"]))
+    r, lam = float(ds["r"]), float(ds.attrs["lam_inf"])
+    theta = math.radians(float(ds["theta_L_deg"]))
     X, Y = ds["grid_X"].values, ds["grid_Y"].values
     for xl, yl in zip(lam * X / r, Y / lam / r, strict=True):
         ax.plot(xl, yl, color="0.75", lw=0.5)
@@ -89,7 +87,7 @@ def meso_window(ds: xr.Dataset) -> dict[str, np.ndarray]:
     x = ds["x"].values
     sel = np.abs(x / r - 1.0) <= HALF
     return {"x": x[sel] / r, "xi": ds["xi"].values[sel] / r, "h": ds["h"].values[sel] / r,
-            "u_rel": meso_u_rel(ds)[sel] / r}
+            "u_rel": ds["u_rel"].values[sel] / r}
 
 
 def draw_meso(ax: Any, ds: xr.Dataset) -> None:
@@ -127,8 +125,8 @@ def plot_tangential(results: Any, path: Path | None = None) -> MplFigure:
         label = {0: r"\frac{1}{3}\,", 1: "", 2: r"3\,"}[j]
         axes[0, j].set_title(
             rf"({'abc'[j]}) $\gamma^1_{{SV}} = {label}\gamma^1_{{SL}}$, neo-Hookean, "
-            rf"$\theta_L = {float(nh.attrs['theta_L_deg']):.2f}^\circ$, "
-            rf"$\ell_{{\rm ec}}/r = {float(nh.attrs['ell_ec_over_r']):.3g}$", fontsize=9, loc="left")
+            rf"$\theta_L = {float(nh['theta_L_deg']):.2f}^\circ$, "
+            rf"$\ell_{{\rm ec}}/r = {float(nh['ell_ec_over_r']):.3g}$", fontsize=9, loc="left")
         axes[1, j].set_title(
             rf"({'def'[j]}) mesoscopic, $\theta_L = {float(meso['theta_L_deg']):.2f}^\circ$, "
             rf"$\ell_{{\rm ec}}/r = {float(meso['ell_ec_over_r']):.3g}$", fontsize=9, loc="left")
@@ -159,13 +157,13 @@ def make(results: Any, out_dir: Path, quick: bool) -> dict[str, Any]:
         tag, t = ratio_tag(ratio), nc_tag(ratio)
         nh_name, meso_name = case_names(ratio, LAM_INF)
         nh, meso = results.load(nh_name), results.load(meso_name)
-        for model, v, tol in (("nh", nh_contact(nh), NH_TOL), ("meso", meso_contact(meso), MESO_TOL)):
+        for model, v, tol in (("nh", contact(nh), NH_TOL), ("meso", contact(meso), MESO_TOL)):
             checks |= {f"{model}_theta_L_{tag}": v["theta_L"],
                        f"{model}_theta_reached_{tag}": abs(v["theta_L"] - THETA_COMPARE) < tol,
                        f"{model}_ell_ec_over_r_{tag}": v["ell_ec_over_r"],
                        f"{model}_u_rel_cl_over_r_{tag}": v["u_cl"]}
             u_cl[model][ratio] = v["u_cl"]
-        r = float(nh.attrs["r"])
+        r = float(nh["r"])
         for k in ("grid_x", "grid_y"):
             data[f"nh_{k}_{t}"] = ((f"grid_line_{t}", f"grid_sample_{t}"), nh[k].values / r)
         for k, v in meso_window(meso).items():

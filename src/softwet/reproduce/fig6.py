@@ -64,7 +64,7 @@ def nc_tag(ratio: float) -> str:
     return ratio_tag(ratio).replace(".", "p")
 
 
-# -- profiles of both models in the same variables -----------------------------------------------
+# -- profiles and contact values of both models, in the same variables --------------------------
 def nh_lam(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
     """NH stretch against the current x: segment midpoints plus the exact one-sided contact values.
 
@@ -78,38 +78,26 @@ def nh_lam(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
     Xm, xm, lm = X[1::3], x[1::3], lam[1::3]
     x_cl = float(np.interp(1.0, X, x))
     k = int(np.searchsorted(Xm, 1.0))
-    a = ds.attrs
     xs = np.concatenate([xm[:k], [x_cl, np.nan, x_cl], xm[k:]])
-    ls = np.concatenate([lm[:k], [float(a["lam_SL"]), np.nan, float(a["lam_SV"])], lm[k:]])
+    ls = np.concatenate([lm[:k], [float(ds["lam_SL"]), np.nan, float(ds["lam_SV"])], lm[k:]])
     return xs, ls
 
 
-def nh_profiles(ds: xr.Dataset) -> dict[str, np.ndarray]:
-    """NH surface profiles on the half domain, lengths / r; lam on its own x (see nh_lam)."""
-    r = float(ds.attrs["r"])
-    x_lam, lam = nh_lam(ds)
-    return {"x": ds["x"].values / r, "xi": ds["xi"].values / r, "u_rel": ds["u_rel"].values / r,
-            "x_lam": x_lam / r, "lam": lam}
+def profiles(ds: xr.Dataset) -> dict[str, np.ndarray]:
+    """Surface profiles of either model on x >= 0, lengths / r: x, xi, u_rel and the stretch lam
+    on its own positions x_lam (NH: nh_lam; meso: the element midpoints).
 
-
-def meso_u_rel(ds: xr.Dataset) -> np.ndarray:
-    """u - (lam_inf - 1) X with the Lagrangian X = x - u (u is Eulerian, docs/meso.md).
-
-    The same prestretch correction as softwet.plots.plot_kymograph: it vanishes on the
-    homogeneous state u = (1 - 1/lam_inf) x.
+    The NH profiles live on the reference X (``x`` a variable), the meso ones on the nodes x.
     """
-    lam_inf = float(ds.attrs["lam_inf"])
-    x, u = ds["x"].values, ds["u"].values
-    return u - (lam_inf - 1.0) * (x - u)
-
-
-def meso_profiles(ds: xr.Dataset) -> dict[str, np.ndarray]:
-    """Meso profiles on x >= 0, lengths / r; lam lives on the element midpoints."""
     r = float(ds["r"])
+    if ds.attrs["model"] == "macro":
+        x_lam, lam = nh_lam(ds)
+        return {"x": ds["x"].values / r, "xi": ds["xi"].values / r,
+                "u_rel": ds["u_rel"].values / r, "x_lam": x_lam / r, "lam": lam}
     x = ds["x"].values
     keep, keep_m = x >= 0, ds["x_mid"].values >= 0
     return {"x": x[keep] / r, "xi": ds["xi"].values[keep] / r,
-            "u_rel": meso_u_rel(ds)[keep] / r, "x_mid": ds["x_mid"].values[keep_m] / r,
+            "u_rel": ds["u_rel"].values[keep] / r, "x_lam": ds["x_mid"].values[keep_m] / r,
             "lam": ds["lam"].values[keep_m]}
 
 
@@ -120,32 +108,19 @@ def subsample(x: np.ndarray, n: int = 45, x_max: float = X_MAX) -> np.ndarray:
 
 
 # -- checks -------------------------------------------------------------------------------------
-def nh_contact(ds: xr.Dataset) -> dict[str, float]:
-    """NH values at the contact line X = R: u_rel / r, ridge / r, one-sided lam and mu."""
-    a = ds.attrs
-    r = float(a["r"])
-    u_cl = float(np.interp(1.0, ds["X"].values, ds["u_rel"].values))
-    lam_inf = float(a["lam_inf"])
-    return {"theta_L": float(a["theta_L_deg"]), "ell_ec_over_r": float(a["ell_ec_over_r"]),
-            "u_cl": u_cl / r, "ridge": float(a["ridge_height"]) / r,
-            "lam_SL": float(a["lam_SL"]), "lam_SV": float(a["lam_SV"]),
-            "mu_jump": abs(float(a["mu_SL"]) - float(a["mu_SV"])),
-            "max_u_rel": float(np.abs(ds["u_rel"].values).max()) / r,
-            "max_dlam": float(np.nanmax(np.abs(nh_lam(ds)[1] - lam_inf)))}
-
-
-def meso_contact(ds: xr.Dataset) -> dict[str, float]:
-    """Meso values at the contact line x = r; one-sided lam and mu are the solver's fits."""
+def contact(ds: xr.Dataset) -> dict[str, float]:
+    """The values at the contact line that the checks use, for either model: theta_L,
+    ell_ec / r, u_cl / r, ridge / r, one-sided lam and the mu jump, and the largest |u_rel| / r
+    and |lam - lam_inf| along the surface (softwet.vocabulary names)."""
     r = float(ds["r"])
-    x = ds["x"].values
-    u_rel = meso_u_rel(ds)
     lam_inf = float(ds.attrs["lam_inf"])
+    lam = nh_lam(ds)[1] if ds.attrs["model"] == "macro" else ds["lam"].values
     return {"theta_L": float(ds["theta_L_deg"]), "ell_ec_over_r": float(ds["ell_ec_over_r"]),
-            "u_cl": float(np.interp(r, x, u_rel)) / r, "ridge": float(ds["ridge_height"]) / r,
-            "lam_SL": float(ds["lam_in"]), "lam_SV": float(ds["lam_out"]),
-            "mu_jump": abs(float(ds["mu_in"]) - float(ds["mu_out"])),
-            "max_u_rel": float(np.abs(u_rel).max()) / r,
-            "max_dlam": float(np.abs(ds["lam"].values - lam_inf).max())}
+            "u_cl": float(ds["u_cl"]) / r, "ridge": float(ds["ridge_height"]) / r,
+            "lam_SL": float(ds["lam_SL"]), "lam_SV": float(ds["lam_SV"]),
+            "mu_jump": abs(float(ds["mu_SL"]) - float(ds["mu_SV"])),
+            "max_u_rel": float(np.abs(ds["u_rel"].values).max()) / r,
+            "max_dlam": float(np.nanmax(np.abs(lam - lam_inf)))}
 
 
 def sign_checks(prefix: str, u_cl: dict[float, float]) -> dict[str, bool]:
@@ -167,8 +142,7 @@ def deformation_checks(results: Any, lam_inf: float) -> dict[str, Any]:
     for ratio in RATIOS:
         tag = ratio_tag(ratio)
         nh_name, meso_name = case_names(ratio, lam_inf)
-        vals = {"nh": nh_contact(results.load(nh_name)),
-                "meso": meso_contact(results.load(meso_name))}
+        vals = {"nh": contact(results.load(nh_name)), "meso": contact(results.load(meso_name))}
         for model, v in vals.items():
             tol = NH_TOL if model == "nh" else MESO_TOL
             jump = abs(v["lam_SL"] - v["lam_SV"])
@@ -210,12 +184,12 @@ def plot_deformations(results: Any, lam_inf: float, path: Path | None = None) ->
     rows = (("xi", r"$\xi/r$"), ("u_rel", r"$[u-(\lambda_\infty-1)X]/r$"), ("lam", r"$\lambda$"))
     for j, ratio in enumerate(RATIOS):
         nh_name, meso_name = case_names(ratio, lam_inf)
-        nh, meso = nh_profiles(results.load(nh_name)), meso_profiles(results.load(meso_name))
+        nh, meso = profiles(results.load(nh_name)), profiles(results.load(meso_name))
         for i, (key, label) in enumerate(rows):
             ax = axes[i, j]
             ax.plot(nh["x_lam"] if key == "lam" else nh["x"], nh[key], color=NH_COLOUR, lw=1.2,
                     label="neo-Hookean" if i == j == 0 else None)
-            xm = meso["x_mid"] if key == "lam" else meso["x"]
+            xm = meso["x_lam"] if key == "lam" else meso["x"]
             ym = meso[key]
             sel = subsample(xm)
             ax.plot(xm, ym, color=MESO_COLOUR, lw=0.5, alpha=0.6)
@@ -257,14 +231,14 @@ def profiles_dataset(results: Any, lam_inf: float, checks: dict[str, Any]) -> xr
     for ratio in RATIOS:
         t = nc_tag(ratio)
         nh_name, meso_name = case_names(ratio, lam_inf)
-        nh, meso = nh_profiles(results.load(nh_name)), meso_profiles(results.load(meso_name))
+        nh, meso = profiles(results.load(nh_name)), profiles(results.load(meso_name))
         for k in ("x", "xi", "u_rel"):
             data[f"nh_{k}_{t}"] = (f"nh_X_{t}", nh[k])
         data[f"nh_x_lam_{t}"] = (f"nh_lam_sample_{t}", nh["x_lam"])
         data[f"nh_lam_{t}"] = (f"nh_lam_sample_{t}", nh["lam"])
         for k in ("x", "xi", "u_rel"):
             data[f"meso_{k}_{t}"] = (f"meso_node_{t}", meso[k])
-        data[f"meso_x_mid_{t}"] = (f"meso_element_{t}", meso["x_mid"])
+        data[f"meso_x_mid_{t}"] = (f"meso_element_{t}", meso["x_lam"])
         data[f"meso_lam_{t}"] = (f"meso_element_{t}", meso["lam"])
     attrs = netcdf_attrs({"lam_inf": lam_inf, "theta_compare": THETA_COMPARE,
                           "lengths": "x, xi, u_rel in units of r (each model's own)", **checks})

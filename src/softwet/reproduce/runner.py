@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import importlib
 import json
-import math
 import re
 import time
 from collections.abc import Sequence
@@ -103,22 +102,9 @@ def figure_timing(names: Sequence[str], seconds: dict[str, float]) -> dict[str, 
     return {k: round(v, 3) for k, v in timing.items()}
 
 
-def _jsonable(v: Any) -> Any:
-    """Strict JSON: numpy scalars as Python numbers, non-finite floats as null."""
-    if isinstance(v, dict):
-        return {str(k): _jsonable(x) for k, x in v.items()}
-    if isinstance(v, list | tuple):
-        return [_jsonable(x) for x in v]
-    if hasattr(v, "item") and not isinstance(v, str):
-        v = v.item()
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    return v
-
-
 def _write_checks(out_dir: Path, results: dict[str, dict[str, Any]], sweep: dict[str, Any]) -> Path:
     """Merge into out_dir/checks.json, so figures run by separate calls accumulate there."""
-    from softwet.sweep.engine import write_json_atomic
+    from softwet.io.files import write_json
 
     path = out_dir / CHECKS
     old: dict[str, Any] = {}
@@ -128,7 +114,7 @@ def _write_checks(out_dir: Path, results: dict[str, dict[str, Any]], sweep: dict
         except ValueError:
             old = {}
     figures = {**(old.get("figures") or {}), **results}
-    write_json_atomic(_jsonable({"figures": figures, "sweep": sweep}), path)
+    write_json({"figures": figures, "sweep": sweep}, path)
     return path
 
 

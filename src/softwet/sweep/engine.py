@@ -31,6 +31,7 @@ import xarray as xr
 from tqdm import tqdm
 
 from softwet.errors import ParameterError
+from softwet.io.files import write_json
 from softwet.io.netcdf import read_netcdf, write_netcdf
 
 NAME = re.compile(r"[A-Za-z0-9_.-]+")
@@ -170,17 +171,6 @@ def _failure(case: Case, error: str) -> dict[str, Any]:
     return {"name": case.name, "seconds": None, "status": "failed", "error": error}
 
 
-def write_json_atomic(obj: Any, path: Path) -> None:
-    """tmp + os.replace, so that a reader (or a kill) never sees half a file."""
-    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex}.tmp")
-    try:
-        tmp.write_text(json.dumps(obj, indent=1, sort_keys=True) + "\n")
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-
-
 def read_index(out_dir: str | os.PathLike[str]) -> dict[str, dict[str, Any]]:
     """The index of a sweep directory ({} if there is none)."""
     path = Path(out_dir) / INDEX
@@ -236,7 +226,7 @@ class _Tracker:
         if res["seconds"] is not None:
             self.report.case_seconds[name] = res["seconds"]
         self.index[name].update(status=res["status"], seconds=res["seconds"], error=res["error"])
-        write_json_atomic(self.index, self.out / INDEX)
+        write_json(self.index, self.out / INDEX)
         self.bar.update(1)
         self.show()
 
@@ -288,7 +278,7 @@ def run_sweep(cases: Sequence[Case], out_dir: str | Path, *, workers: int = 2,
             index[c.name] = _entry(c, "pending")
             for tmp in (out / CASES).glob(f".{c.name}.nc.*.tmp"):  # left by a killed worker
                 tmp.unlink(missing_ok=True)
-    write_json_atomic(index, out / INDEX)
+    write_json(index, out / INDEX)
     bar = tqdm(total=len(todo), desc=desc, unit="case", file=sys.stderr, disable=not progress,
                dynamic_ncols=True)
     tracker = _Tracker(out, index, report, bar)

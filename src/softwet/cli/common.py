@@ -1,0 +1,138 @@
+"""What every command shares: errors, the CONFIG argument, the parameter option groups, outputs.
+
+User errors print ``Error: ...`` and exit with 2 (bad parameter or configuration) or 3 (no
+convergence); library warnings print ``Warning: ...``. Only light modules are imported here, so
+``softwet --help`` does not wait for the solvers.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import click
+
+from softwet.cli.options import OptionGroup, apply, tables
+from softwet.errors import ConvergenceError, ParameterError
+from softwet.io.files import dumps
+
+
+class UserError(click.ClickException):
+    """A bad parameter, option or configuration file."""
+
+    exit_code = 2
+
+
+class NoConvergence(click.ClickException):
+    exit_code = 3
+
+
+@contextmanager
+def user_errors() -> Iterator[None]:
+    """Turn library errors into click errors (no traceback) and warnings into ``Warning:``."""
+    caught: list[warnings.WarningMessage] = []
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", RuntimeWarning)
+            yield
+    except ParameterError as err:
+        raise UserError(str(err) + _option_hint(err.name)) from None
+    except ConvergenceError as err:
+        raise NoConvergence(str(err)) from None
+    except OSError as err:
+        raise UserError(str(err)) from None
+    finally:
+        for msg in dict.fromkeys(str(w.message) for w in caught):
+            click.echo(f"Warning: {msg}", err=True)
+
+
+def _option_hint(name: str) -> str:
+    """' [option --name]' if the parameter named by a ParameterError is an option here."""
+    ctx = click.get_current_context(silent=True)
+    options = {p.name: p for p in ctx.command.params if isinstance(p, click.Option)} if ctx else {}
+    key = name.lower().replace("solver.", "").replace(".", "_")
+    if key not in options:
+        return ""
+    return f" [option {options[key].opts[0]}]"
+
+
+def _load_config(ctx: click.Context, param: click.Parameter, value: Path | None) -> Path | None:
+    """Eager callback: the TOML file's keys become defaults of the command's options."""
+    if value is not None:
+        from softwet.io.config import load_config
+
+        allowed = [p.name for p in ctx.command.params if p.name and p is not param]
+        with user_errors():
+            config = load_config(value, allowed, getattr(ctx.command, "tables", {}))
+        ctx.default_map = {**(ctx.default_map or {}), **config}
+    return value
+
+
+CONFIG = click.argument("config", required=False, is_eager=True, callback=_load_config,
+                        expose_value=False,
+                        type=click.Path(exists=True, dir_okay=False, path_type=Path))
+
+
+def parameter_options(*groups: OptionGroup) -> Callable[[Callable], Callable]:
+    """The CONFIG argument and the options of ``groups``; the command learns their tables."""
+    def decorate(f: Callable) -> Callable:
+        f = apply(f, [CONFIG] + [o for g in groups for o in g.options()])
+        f.__softwet_tables__ = tables(groups)  # read by ``command`` below
+        return f
+    return decorate
+
+
+class Command(click.Command):
+    """A click command that knows the TOML tables of its parameter groups."""
+
+    def __init__(self, *args: Any, **kw: Any) -> None:
+        super().__init__(*args, **kw)
+        self.tables = getattr(self.callback, "__softwet_tables__", {})
+
+
+def output_options(f: Callable) -> Callable:
+    path = click.Path(dir_okay=False, path_type=Path)
+    f = click.option("--plot", type=path, help="write a figure (PNG; a .pdf also gets a PNG)")(f)
+    return click.option("--out", type=path, help="write the result as NetCDF")(f)
+
+
+def write_outputs(ds: Any, out: Path | None, plot: Path | None, plotter: Callable) -> None:
+    if out is not None:
+        from softwet.io.netcdf import write_netcdf
+
+        out.parent.mkdir(parents=True, exist_ok=True)
+        write_netcdf(ds, out)
+        click.echo(f"wrote {out}", err=True)
+    if plot is not None:
+        plotter(ds, plot)
+        click.echo(f"wrote {plot}", err=True)
+
+
+def echo_json(obj: Any) -> None:
+    """Strict JSON on stdout (numpy numbers as numbers, NaN as null)."""
+    click.echo(dumps(obj))
+
+
+def fmt(v: Any) -> str:
+    return str(v) if isinstance(v, bool | int | str) else format(v, ".6g")
+
+
+def print_table(summary: dict[str, Any], rows: tuple[tuple[str, str], ...], width: int = 32) -> None:
+    """``label value`` lines of the keys in ``rows`` that the summary has."""
+    for key, label in rows:
+        if key in summary:
+            click.echo(f"  {label:<{width}} {fmt(summary[key])}")
+
+
+#: printed by the human-readable summaries of both models (softwet.vocabulary names)
+SUMMARY = (("theta_L_deg", "liquid angle theta_L [deg]"),
+           ("theta_Y_inf_deg", "Young's angle at lam_inf [deg]"), ("r", "half-width r"),
+           ("ell_ec_over_r", "softness ell_ec / r"), ("ridge_height", "ridge height"),
+           ("lam_SL", "stretch lam_SL (wet side)"), ("lam_SV", "stretch lam_SV (dry side)"),
+           ("mu_SL", "mu_SL"), ("mu_SV", "mu_SV"),
+           ("neumann_residual", "Neumann residual / gamma_LV"), ("volume", "liquid volume"),
+           ("energy", "energy"), ("pressure", "Laplace pressure"),
+           ("converged", "converged"), ("admissible", "admissible"))

@@ -1,0 +1,78 @@
+"""``softwet reproduce``: the paper's figures, one sweep for all (softwet.reproduce)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import click
+
+from softwet.cli.common import fmt, user_errors
+
+
+class FigureFailed(click.ClickException):
+    """A figure could not be made (its cases or its maker failed); the others were written."""
+
+    exit_code = 3
+
+
+def _figure_names() -> tuple[str, ...]:
+    from softwet.reproduce.runner import FIGURE_NAMES
+
+    return FIGURE_NAMES
+
+
+def print_reproduce_summary(results: dict[str, dict[str, Any]]) -> None:
+    """Every figure's checks (a false check marked), then the time its cases took per model."""
+    for name, entry in results.items():
+        click.echo(f"{name}: {entry['status']}" + (f" ({entry['error']})" if entry.get("error") else ""))
+        for key, v in entry["checks"].items():
+            shown = ("yes" if v else "NO") if isinstance(v, bool) else fmt(v) if v is not None else "-"
+            click.echo(f"  {key:<44} {shown}")
+    click.echo("")
+    click.echo(f"  {'figure':<8} {'status':<7} {'cases':>5} {'cases [s]':>10} {'NH [s]':>9} "
+               f"{'meso [s]':>9} {'make [s]':>9}")
+    for name, e in results.items():
+        t = e["timing"]
+        click.echo(f"  {name:<8} {e['status']:<7} {e['cases']:>5} {t['seconds']:>10.1f} "
+                   f"{t['nh_seconds']:>9.1f} {t['meso_seconds']:>9.1f} "
+                   f"{t.get('make_seconds', 0.0):>9.1f}")
+
+
+@click.command("reproduce")
+@click.argument("figures", nargs=-1, required=True,
+                type=click.Choice([*_figure_names(), "all"], case_sensitive=False))
+@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+              default=Path("reproduce"), show_default=True,
+              help="output directory: <figure>.png/.pdf/.nc, checks.json and the sweep/ cases")
+@click.option("--quick", is_flag=True, help="coarse settings (minutes, not the paper's accuracy)")
+@click.option("--workers", type=click.IntRange(min=1), default=2, show_default=True,
+              help="local worker processes (1: in this process)")
+@click.option("--scheduler", type=str, default=None,
+              help="Dask scheduler address tcp://host:port instead of local workers (OUT must be "
+              "shared with the workers)")
+@click.option("--resume", is_flag=True, help="keep the finished cases in OUT/sweep, run the rest")
+def reproduce_cmd(figures: tuple[str, ...], out_dir: Path, quick: bool, workers: int,
+                  scheduler: str | None, resume: bool) -> None:
+    """Compute and draw the paper's figures (FIGURES: fig1 fig4 ... or all), one sweep for all.
+
+    Writes OUT/<figure>.png, .pdf and .nc (the figure's data) and OUT/checks.json (the checks
+    against claims.md and the time per figure and model), then prints them. A failed case does
+    not stop the others: the figures it belongs to are reported and the exit status is 3.
+    The progress bar over the cases is drawn on stderr.
+    """
+    from softwet.reproduce.runner import FIGURE_NAMES, ReproduceError, reproduce
+
+    names = [n.lower() for n in figures]
+    chosen = list(FIGURE_NAMES) if "all" in names else list(dict.fromkeys(names))
+    failed: ReproduceError | None = None
+    with user_errors():
+        try:
+            results = reproduce(chosen, out_dir, quick=quick, workers=workers, scheduler=scheduler,
+                                resume=resume, progress=True)
+        except ReproduceError as err:
+            failed, results = err, err.results
+    print_reproduce_summary(results)
+    click.echo(f"wrote {out_dir / 'checks.json'}", err=True)
+    if failed is not None:
+        raise FigureFailed(str(failed))
