@@ -18,7 +18,7 @@ from softwet.meso.equilibria import cold_start, equilibrium, make_problem
 from softwet.meso.mesh import MeshOptions
 from softwet.meso.params import MesoParams
 from softwet.meso.problem import initial_radius
-from softwet.meso.solver import SolverOptions
+from softwet.solvers import NewtonOptions
 
 
 def timed(fun, repeat: int = 5) -> tuple[float, object]:
@@ -45,7 +45,7 @@ def main() -> None:
     for f in (1, 2, 4, 8):
         mesh = MeshOptions().refined(f)
         t, st = timed(lambda mesh=mesh: cold_start(MesoParams(ell_ec=1e-3), mesh,
-                                                   SolverOptions(), True), 3)
+                                                   NewtonOptions()), 3)
         n = st.problem.n
         rows.append((f"cold start, mesh refined x{f}", f"{t:.3f} s",
                      f"{n} nodes, {st.stats.iterations} its, "
@@ -53,9 +53,9 @@ def main() -> None:
     # baseline: scipy.optimize.root (MINPACK hybr, finite-difference Jacobian), same equations
     p = MesoParams(ell_ec=1e-2, h_a=5e-3)
     coarse = MeshOptions(dx_cl=1.0, window=10.0, growth=0.2)
-    pr = make_problem(p, initial_radius(p), coarse, True)
+    pr = make_problem(p, initial_radius(p), coarse)
     z0 = pr.cap_state()
-    t_ours, st = timed(lambda: cold_start(p, coarse, SolverOptions(), True), 3)
+    t_ours, st = timed(lambda: cold_start(p, coarse, NewtonOptions()), 3)
     t0 = time.perf_counter()
     sol = root(pr.residual, z0, method="hybr", options={"xtol": 1e-12, "maxfev": 200000})
     t_base = time.perf_counter() - t0

@@ -162,3 +162,17 @@ def test_chain_bad_input(args: list[str], text: str) -> None:
     res = invoke("macro", "chain", "--levels", "0", *args)
     assert res.exit_code == 2, res.output
     assert "Error:" in res.stderr and text in res.stderr
+
+
+def test_both_models_print_the_shared_vocabulary(eq_run) -> None:
+    """`--json` of both models holds every shared quantity, with the same meaning where the
+    physics fixes it (theta_Y(lam_inf) from the same surface energies)."""
+    from softwet.vocabulary import SHARED_NAMES
+
+    res, _ = eq_run
+    nh = json.loads(res.stdout)
+    meso = json.loads(invoke("meso", "equilibrium", "--json", "--ell-ec", "0.01").stdout)
+    assert set(SHARED_NAMES) <= set(nh) & set(meso)
+    assert nh["theta_Y_inf_deg"] == pytest.approx(meso["theta_Y_inf_deg"], rel=1e-14)
+    for out in (nh, meso):
+        assert out["converged"] is True and out["energy"] > 0 and out["volume"] > 0

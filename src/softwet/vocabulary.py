@@ -61,13 +61,12 @@ SHARED: tuple[Quantity, ...] = (
     _q("mu_SV", "surface-chemical potential at the contact line, dry side (eq:mu)", "tension"),
     _q("Upsilon_SL", "surface tension at the contact line, wetted side (eq:surftens)", "tension"),
     _q("Upsilon_SV", "surface tension at the contact line, dry side (eq:surftens)", "tension"),
-    _q("phi_SL_deg", "direction of the wetted solid surface at the tip (outward tangent)",
-       "angle"),
-    _q("phi_SV_deg", "direction of the dry solid surface at the tip (outward tangent)", "angle"),
+    _q("phi_SL_deg", "angle of the wetted solid surface at the tip against +x", "angle"),
+    _q("phi_SV_deg", "angle of the dry solid surface at the tip against +x", "angle"),
     _q("u_cl", "horizontal displacement at the contact line beyond the prestretch, "
        "u - (lam_inf - 1) X", "length"),
-    _q("neumann_residual", "|gamma_LV t_LV + Upsilon_SL t_SL + Upsilon_SV t_SV| / gamma_LV at the "
-       "tip"),
+    _q("neumann_residual", "norm of gamma_LV t_LV + Upsilon_SL t_SL + Upsilon_SV t_SV at the tip, "
+       "over gamma_LV"),
     _q("energy", "free energy minus that of the flat prestretched substrate without drop",
        "energy"),
     _q("volume", "liquid volume (area in the plane geometry) above the deformed substrate",
@@ -150,3 +149,10 @@ def upgrade(values: dict[str, Any]) -> dict[str, Any]:
             value = out.pop(old)
             out.setdefault(new, value if convert is None else convert(value))
     return out
+
+
+def markdown_table(quantities: tuple[Quantity, ...] = SHARED) -> str:
+    """The quantities as a Markdown table (docs/architecture.md holds the shared ones)."""
+    rows = ["| name | meaning | units | dimension |", "|---|---|---|---|"]
+    rows += [f"| `{q.name}` | {q.long_name} | {q.units} | {q.dimension} |" for q in quantities]
+    return "\n".join(rows)

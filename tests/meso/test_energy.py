@@ -6,9 +6,8 @@ import numpy as np
 import pytest
 
 from softwet.meso.energy import NFIELD, PARAMS, MesoEnergy, banded_to_dense, lam_of
-from softwet.physics import Plane
 from softwet.meso.params import MesoParams
-from softwet.physics import SurfaceEnergies, VanDerWaals
+from softwet.physics import Plane, SurfaceEnergies, VanDerWaals
 
 H_A = 0.02
 #: symmetric, asymmetric (both signs) and prestretched parameter sets

@@ -9,14 +9,14 @@ import pytest
 import xarray as xr
 
 from softwet.errors import ConvergenceError, ParameterError
-from softwet.meso.dynamics import Kinetics
 from softwet.meso.diagnostics import drops, single_drop_angle
+from softwet.meso.dynamics import Kinetics
 from softwet.meso.evolution import EvolveError, evolve, output_times
 from softwet.meso.initial import cap, film, spinodal_wavelength
-from softwet.meso.runfile import FIELDS, SCALARS, STEPS
 from softwet.meso.integrate import IntegrationError, StepOptions
 from softwet.meso.mesh import MeshOptions
 from softwet.meso.params import MesoParams
+from softwet.meso.runfile import FIELDS, SCALARS, STEPS
 
 COARSE = MeshOptions(dx_cl=1.0, growth=0.2)
 SMALL = {"h_a": 5e-3, "mesh": COARSE}

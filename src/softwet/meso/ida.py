@@ -1,10 +1,11 @@
-"""The gradient dynamics integrated with SUNDIALS IDA (scikit-sundae); evolve()'s default.
+"""The gradient dynamics integrated with SUNDIALS IDA (scikit-sundae): evolve(integrator='ida').
 
 IDA (variable-order BDF, orders 1-5) gets the same implicit system F(y, y') = 0 and the same
-analytic Jacobian dF/dy + cj dF/dy' as ``softwet.meso.integrate.bdf2``. ``ida_integrate`` steps
-with ``method='onestep'`` (stop time t_eval[-1], as ``IDA.solve`` does), interpolates at the
-output times and calls ``on_step(t, y)`` after every internal step (it may stop the run), so
-that steps can be counted and recorded; scikit-sundae 1.2 itself reports only residual and
+analytic Jacobian dF/dy + cj dF/dy' as ``softwet.meso.integrate.bdf2`` (the default integrator,
+which rejects any step that would raise the energy; IDA is the cross-check). ``ida_integrate``
+steps with ``method='onestep'`` (stop time t_eval[-1], as ``IDA.solve`` does), interpolates at
+the output times and calls ``on_step(t, y)`` after every internal step (it may stop the run),
+so that steps can be counted and recorded; scikit-sundae 1.2 itself reports only residual and
 Jacobian evaluations (its error test and Newton failures are not exposed). IDA evaluates the
 residual once per Newton iteration, so ``residual_evaluations`` ~ Newton iterations.
 
@@ -12,47 +13,37 @@ Error test: the pressures p and the Dirichlet rows are declared algebraic, and b
 (``suppress_alg=True``) they are left out of the error test as bdf2 does, through an absolute
 tolerance of SUPPRESS (1e300) on them (the effect of IDASetSuppressAlg, which scikit-sundae does
 not expose; p = dF/dh / w is a function of the differential unknowns, the system has index 1).
-With p in the error test at atol 1e-7 (p ~ 0.1-20 here, and very sensitive to h near h_a) IDA
-over-resolves p and, restarted late in a spreading run (t >~ 10 on the drop of
-benchmarks/bench_dynamics.py, 801 nodes, rtol 1e-6), stays at low order with dt ~ 0.008 and a
-new Jacobian every other step: from t = 15 to 19.5, 590 steps and 8.6 s against 27 steps and
-0.1 s with p out of the test (an atol of 1e-4 on p gave 32 steps, 1e-5 still 177). The same
-weights enter IDA's Newton test, which so converges p only through h, like bdf2's; as IDA stops
-Newton at a third of the error tolerance (bdf2 at 1e-3 of it), quantities as sensitive to h
-errors as the dissipation (quadratic in the pressure gradients) scatter between steps by up to
-~1% at rtol 1e-4 while F, h, xi and u stay within the tolerance (tests/meso/test_evolve.py).
+With p in the error test IDA over-resolves p (very sensitive to h near h_a) and, restarted late
+in a spreading run, stays at low order with a new Jacobian every other step (measured in
+docs/benchmarks.md, "IDA"). The same weights enter IDA's Newton test, which so converges p only
+through h, like bdf2's; as IDA stops Newton at a third of the error tolerance (bdf2 at 1e-3 of
+it), quantities as sensitive to h errors as the dissipation (quadratic in the pressure
+gradients) scatter between steps by up to ~1% at rtol 1e-4 while F, h, xi and u stay within the
+tolerance (tests/meso/test_evolve.py).
 
-Linear solver, measured on the spreading drop of benchmarks/bench_dynamics.py (201, 801 and
-2001 nodes, to t = 100):
+Linear solver (``linsolver``):
 
 * ``'sparse'`` (SuperLU_MT; the default): our CSC Jacobian scattered into the sparsity pattern of
   the initial Jacobian, O(nnz) memory, and the only choice for periodic meshes (wrap-around
-  corners). As fast as 'band' within the ~20% timing noise.
-  Threads: scikit-sundae's ``nthreads`` (default 1) is the ``nprocs`` of SuperLU_MT, but its
-  factorization runs in an OpenMP parallel region of the bundled libgomp, whose team has the
-  OpenMP default size (the number of cores) whatever ``nthreads`` is: the extra thread gets no
-  work but spin-waits (0.9 s of CPU in a 2.9 s run), competing with ours and numpy's BLAS
-  threads. On a 2-core machine this made sparse runs erratically up to 2.5x slower, and a short
-  12-step segment spent 71 ms instead of 5 ms in IDA itself; ``nthreads=1`` given explicitly
-  changed nothing (801 nodes, rtol 1e-6, t = 100: 2.4-2.6 s with and without it, 1.6-1.8 s
-  with the team limited). ``ida_integrate`` therefore sets the team size of scikit-sundae's
-  *own* copy of the OpenMP runtime (the wheel bundles a libgomp under a mangled name, used by
-  SuperLU_MT only) to ``nthreads`` with ``omp_set_num_threads`` before integrating
-  (``limit_openmp_threads``). That is safe: it touches neither the environment (children
-  processes, libraries loaded later) nor numpy's or scipy's BLAS thread pools. Where no bundled
-  runtime is found (e.g. a build against the system's libgomp) nothing is changed; set
-  OMP_NUM_THREADS=1 there.
+  corners). Threads: scikit-sundae's ``nthreads`` is the ``nprocs`` of SuperLU_MT, but its
+  factorization runs in an OpenMP parallel region of the bundled libgomp whose team has the
+  OpenMP default size (the number of cores) whatever ``nthreads`` is; the idle threads
+  spin-wait and compete with ours and numpy's BLAS threads. ``ida_integrate`` therefore sets the
+  team size of scikit-sundae's *own* copy of the OpenMP runtime (the wheel bundles a libgomp
+  under a mangled name, used by SuperLU_MT only) to ``nthreads`` with ``omp_set_num_threads``
+  (``limit_openmp_threads``): it touches neither the environment (child processes, libraries
+  loaded later) nor numpy's or scipy's BLAS thread pools. Where no bundled runtime is found
+  (e.g. a build against the system's libgomp) nothing is changed; set OMP_NUM_THREADS=1 there.
 * ``'band'`` (non-periodic only): scikit-sundae 1.2 hands the Jacobian callback a dense N x N
-  template and copies its band, so memory is 8 N^2 bytes (82 MB at 801 nodes, 0.5 GB at 2001);
-  we write the nonzeros of ``system.jacobian`` into it and zero them on the next call.
-  Bandwidths are read off the Jacobian (7 and 7 here).
-* 'band' with IDA's difference-quotient Jacobian (not offered) was ~10% slower than 'band'.
+  template and copies its band, so memory is 8 N^2 bytes; we write the nonzeros of
+  ``system.jacobian`` into it and zero them on the next call. Bandwidths are read off the
+  Jacobian.
 
 Restarts (softwet.meso.evolution restarts IDA at every output time): ``consistent_state`` makes
 the algebraic unknowns of a state exact (IDA's own p satisfies its equation only to the Newton
-tolerance, ~1e-6 relative at rtol 1e-4, more than the 1e-8 accepted as consistent), and
-``first_step`` = the result's ``dt_last`` (the last step not shortened to land on the stop time)
-spares the ramp-up from IDA's small initial step (half the Jacobians of a restarted run).
+tolerance, more than the 1e-8 accepted as consistent), and ``first_step`` = the result's
+``dt_last`` (the last step not shortened to land on the stop time) spares the ramp-up from IDA's
+small initial step.
 """
 
 from __future__ import annotations

@@ -15,8 +15,8 @@ A geometry is one object. Each model's energy consumes it and nothing else geome
   in plane strain;
 * ``nodal_weights(x)``: lumped quadrature weights of piecewise-linear fields on nodes x
   (liquid volume, Winkler energy, mass matrix of the dynamics);
-* the drop's cap: ``cap_volume``, ``cap_surface``, ``cap_half_width``, ``cap_height`` and the Laplace pressure
-  ``laplace_pressure`` of a circular cap (plane) meeting the base at angle theta.
+* the drop's cap: ``cap_volume``, ``cap_surface``, ``cap_half_width``, ``cap_height`` and the
+  Laplace pressure ``laplace_pressure`` of a circular cap (plane) meeting the base at angle theta.
 
 Functions taking ``xp`` work on numpy arrays, sympy symbols and NGSolve coefficient functions
 alike (the meso energy is built symbolically, the neo-Hookean one in NGSolve), so each

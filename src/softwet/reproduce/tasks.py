@@ -164,7 +164,7 @@ def meso_at_angle(theta: float, ell_lo: float, ell_hi: float, tol_deg: float = 0
     """Mesoscopic equilibrium with theta_L = theta (deg), ell_ec in [ell_lo, ell_hi].
 
     The meso counterpart of macro_at_angle (fig:tangential bottom row, fig:deformations red);
-    each point is a fresh equilibrium (about 0.2 s), so no state is carried between them.
+    each point is a fresh (cheap) equilibrium, so no state is carried between them.
     """
     from softwet.meso.equilibria import equilibrium
 
