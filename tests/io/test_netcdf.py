@@ -52,3 +52,28 @@ def test_failed_write_leaves_no_temp_file(res: MesoEquilibrium, tmp_path, monkey
     with pytest.raises(OSError, match="disk full"):
         write_netcdf(res.to_xarray(), tmp_path / "eq.nc")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_files_of_older_versions_read_with_the_shared_names(tmp_path) -> None:
+    """Meso files named the contact values lam_in, mu_out, slope_in, ...; neo-Hookean files kept
+    their scalars in attributes (theta_Y_inf among them): read_netcdf translates both."""
+    import math
+
+    import xarray as xr
+
+    meso = xr.Dataset({"lam_in": ((), 1.1), "lam_out": ((), 1.2), "mu_in": ((), 0.1),
+                       "slope_out": ((), 0.5), "theta_L_deg": ((), 15.0)},
+                      attrs={"kind": "meso_equilibrium"})
+    meso.to_netcdf(tmp_path / "meso.nc")
+    back = read_netcdf(tmp_path / "meso.nc")
+    assert float(back["lam_SL"]) == 1.1 and float(back["lam_SV"]) == 1.2
+    assert float(back["mu_SL"]) == 0.1 and "lam_in" not in back
+    assert float(back["phi_SV_deg"]) == pytest.approx(math.degrees(math.atan(0.5)))
+    nh = xr.Dataset({"xi": ("X", np.zeros(3))}, coords={"X": np.arange(3.0)},
+                    attrs={"model": "neo-Hookean", "theta_L_deg": 16.0, "theta_Y_inf": 21.0,
+                           "r": 1.1, "lam_inf": 1.2})
+    nh.to_netcdf(tmp_path / "nh.nc")
+    back = read_netcdf(tmp_path / "nh.nc")
+    assert float(back["theta_L_deg"]) == 16.0 and float(back["theta_Y_inf_deg"]) == 21.0
+    assert float(back["r"]) == 1.1 and back.attrs["lam_inf"] == 1.2
+    assert back.attrs["model"] == "macro" and "theta_L_deg" not in back.attrs

@@ -54,6 +54,8 @@ STEPS = {"step_time": "time", "step_energy": "free energy minus that of the flat
 NC_FORMAT = "NETCDF3_64BIT_OFFSET"
 LENGTH = {"units": "1", "dimension": "length"}
 STEP = StepOptions()
+#: run settings that checkpoints written before they existed do not hold, at their old values
+OLDER_DEFAULTS = {"full_domain": False, "geometry": "plane", "potential": "vdw"}
 
 
 class EvolveError(IntegrationError):
@@ -159,6 +161,8 @@ def load_checkpoint(path: Path, config: dict[str, Any]) -> dict[str, Any]:
     with np.load(path, allow_pickle=False) as z:
         ck = {k: z[k] for k in z.files}
     old, new = json.loads(str(ck["config"])), json.loads(json.dumps(config, sort_keys=True))
+    # settings that older checkpoints do not record take their default of that version
+    old = {**OLDER_DEFAULTS, **old}
     diff = [k for k in sorted(old.keys() | new.keys()) if old.get(k) != new.get(k)]
     if diff:
         def show(v: Any) -> Any:
