@@ -16,7 +16,7 @@ from softwet import vocabulary
 SRC = Path(__file__).parents[1] / "src" / "softwet"
 DOCS = Path(__file__).parents[1] / "docs"
 #: bottom to top; a module may import its own package and the layers below (docs/architecture.md)
-LAYERS = (("errors",), ("parameters", "vocabulary"), ("solvers",), ("physics",), ("io", "analysis"),
+LAYERS = (("errors", "lazy"), ("parameters", "vocabulary"), ("solvers",), ("physics",), ("io", "analysis"),
           ("meso", "macro"), ("compare",), ("sweep", "plots"), ("reproduce",), ("cli",))
 
 

@@ -17,6 +17,7 @@ _SUBPACKAGES = ("meso", "macro", "plots", "compare", "sweep", "analysis", "io", 
 
 
 def __getattr__(name: str) -> Any:
+    """The subpackages, imported on first use (``softwet.meso.equilibrium(...)``)."""
     if name in _SUBPACKAGES:
         return importlib.import_module(f"softwet.{name}")
     raise AttributeError(f"module 'softwet' has no attribute {name!r}")

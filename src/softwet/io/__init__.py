@@ -3,14 +3,7 @@
 ``read_netcdf`` and ``write_netcdf`` (softwet.io.netcdf) load xarray on first use.
 """
 
-from typing import Any
+from softwet.lazy import lazy_exports
 
 __all__ = ["read_netcdf", "write_netcdf"]
-
-
-def __getattr__(name: str) -> Any:
-    if name in __all__:
-        from softwet.io import netcdf
-
-        return getattr(netcdf, name)
-    raise AttributeError(f"module 'softwet.io' has no attribute {name!r}")
+__getattr__ = lazy_exports(__name__, {"read_netcdf": "netcdf", "write_netcdf": "netcdf"})

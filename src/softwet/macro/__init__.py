@@ -5,9 +5,9 @@ The public API: ``equilibrium``, ``chain``, ``MacroSolver`` (the warm-start stat
 default ``NEWTON``. NGSolve is imported on first use of any of them, not with this package.
 """
 
-import importlib
 import os
-from typing import Any
+
+from softwet.lazy import lazy_exports
 
 # NGSolve's bundled OpenBLAS is read when ngsolve loads: on few cores its threads slow the sparse
 # direct solver down (measured 1.6x on 2 cores, docs/macro.md). The user's own setting wins.
@@ -16,16 +16,6 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 _EXPORTS = {"MacroChain": "equilibria", "MacroEquilibrium": "equilibria",
             "MacroSolver": "equilibria", "LevelStats": "equilibria", "chain": "equilibria",
             "equilibrium": "equilibria", "MacroParams": "params", "RefineOptions": "params",
-            "NEWTON": "params"}
-
-__all__ = [*_EXPORTS, "NewtonOptions"]
-
-
-def __getattr__(name: str) -> Any:
-    if name == "NewtonOptions":
-        from softwet.solvers import NewtonOptions
-
-        return NewtonOptions
-    if name in _EXPORTS:
-        return getattr(importlib.import_module(f"softwet.macro.{_EXPORTS[name]}"), name)
-    raise AttributeError(f"module 'softwet.macro' has no attribute {name!r}")
+            "NEWTON": "params", "NewtonOptions": "softwet.solvers"}
+__all__ = list(_EXPORTS)
+__getattr__ = lazy_exports(__name__, _EXPORTS)
