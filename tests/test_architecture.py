@@ -16,8 +16,9 @@ from softwet import vocabulary
 SRC = Path(__file__).parents[1] / "src" / "softwet"
 DOCS = Path(__file__).parents[1] / "docs"
 #: bottom to top; a module may import its own package and the layers below (docs/architecture.md)
-LAYERS = (("errors", "lazy"), ("parameters", "vocabulary"), ("solvers",), ("physics",), ("io", "analysis"),
-          ("meso", "macro"), ("compare",), ("sweep", "plots"), ("reproduce",), ("cli",))
+LAYERS = (("errors", "lazy", "signals"), ("parameters", "vocabulary"), ("solvers",), ("physics",),
+          ("io", "analysis"), ("meso", "macro"), ("compare",), ("sweep", "plots"), ("reproduce",),
+          ("cli",))
 
 
 def _unit(module: str) -> str:

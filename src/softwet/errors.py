@@ -19,3 +19,9 @@ class ConvergenceError(RuntimeError):
         self.history = list(history or [])
         hist = ", ".join(f"{r:.3e}" for r in self.history[-12:])
         super().__init__(f"{message}; residual history (last {min(12, len(self.history))}): [{hist}]")
+
+
+class InadmissibleError(ConvergenceError):
+    """The solver converged to a state that is not physical or not admissible (a liquid angle
+    outside (0, 180) degrees, a stretch where lam*gamma(lam) is not convex, complete wetting, no
+    drop): it is refused, never returned as a result."""

@@ -35,6 +35,12 @@ def build(name: str, symmetric: bool, seed: int = 0) -> tuple[MesoProblem, np.nd
     rng = np.random.default_rng(seed)
     z = pr.cap_state()
     f = pr.fields(z)
+    # a smooth cap (its edge rounded over ~h_a) rather than the resolved rigid profile, whose
+    # contact region varies on a fraction of this coarse mesh's spacing
+    th = math.radians(params.theta_Y_inf_deg)
+    cap = params.geom.cap_height(pr.X, abs(pr.X[pr.i_pin]), th)
+    s = params.h_a / math.log(2.0)
+    f[:, 0] = params.h_a + s * np.logaddexp(0.0, cap / s)
     f[:, 0] *= np.exp(0.2 * rng.uniform(-1, 1, pr.n))
     f[:, 1] += 1e-3 * rng.standard_normal(pr.n)
     f[:, 2] += 1e-3 * rng.standard_normal(pr.n)

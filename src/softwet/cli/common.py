@@ -30,6 +30,12 @@ class NoConvergence(click.ClickException):
     exit_code = 3
 
 
+class Interrupted(click.ClickException):
+    """Ctrl-C or SIGTERM: what was computed so far is kept (checkpoints, sweep results)."""
+
+    exit_code = 130
+
+
 @contextmanager
 def user_errors() -> Iterator[None]:
     """Turn library errors into click errors (no traceback) and warnings into ``Warning:``."""
@@ -44,6 +50,10 @@ def user_errors() -> Iterator[None]:
         raise NoConvergence(str(err)) from None
     except OSError as err:
         raise UserError(str(err)) from None
+    except KeyboardInterrupt as err:
+        why = str(err) or "interrupt"
+        raise Interrupted(f"interrupted ({why}); what was finished is kept: run the same "
+                          "command with --resume to go on") from None
     finally:
         for msg in dict.fromkeys(str(w.message) for w in caught):
             click.echo(f"Warning: {msg}", err=True)
@@ -64,9 +74,15 @@ def _load_config(ctx: click.Context, param: click.Parameter, value: Path | None)
     if value is not None:
         from softwet.io.config import load_config
 
-        allowed = [p.name for p in ctx.command.params if p.name and p is not param]
+        ctx.meta["softwet_config"] = value
+        params = {p.name: p for p in ctx.command.params if p.name and p is not param}
         with user_errors():
-            config = load_config(value, allowed, getattr(ctx.command, "tables", {}))
+            config = load_config(value, list(params), getattr(ctx.command, "tables", {}))
+        for name, v in config.items():  # TOML has numbers and booleans: a string is not one
+            kind = getattr(params[name].type, "spec", None)
+            if kind is not None and isinstance(v, str) and kind.kind is not str:
+                raise UserError(f"{value}: {name} = {v!r} is a string; expected "
+                                f"{kind.allowed(name)}")
         ctx.default_map = {**(ctx.default_map or {}), **config}
     return value
 
@@ -93,6 +109,48 @@ class Command(click.Command):
         self.tables = getattr(self.callback, "__softwet_tables__", {})
 
 
+#: the file kinds an output option may write, by option
+SUFFIXES = {"out": (".nc", ".nc4", ".cdf"), "checkpoint": (".npz",), "vtk": (".vtu",),
+            "plot": (".png", ".pdf", ".svg", ".eps", ".ps", ".jpg", ".jpeg", ".tif", ".tiff",
+                     ".webp")}
+
+
+def check_outputs(**paths: Path | None) -> None:
+    """Refuse, before anything is computed, output paths that cannot be written: a suffix of
+    another kind, a directory that cannot be made or written, a directory in the file's place,
+    two outputs on one file, or an output on the configuration file just read."""
+    ctx = click.get_current_context(silent=True)
+    config = ctx.meta.get("softwet_config") if ctx is not None else None
+    seen: dict[Path, str] = {}
+    for name, path in paths.items():
+        if path is None:
+            continue
+        opt = "--" + name.replace("_", "-")
+        allowed = SUFFIXES.get(name)
+        if allowed and path.suffix.lower() not in allowed:
+            raise UserError(f"{opt} {path}: expected a file ending in {', '.join(allowed)}")
+        where = path.resolve()
+        if config is not None and where == Path(config).resolve():
+            raise UserError(f"{opt} {path} is the configuration file read by this command")
+        if where in seen:
+            raise UserError(f"{opt} and {seen[where]} name the same file {path}")
+        seen[where] = opt
+        if path.is_dir():
+            raise UserError(f"{opt} {path} is a directory, not a file")
+        _check_writable(path.parent, opt)
+
+
+def _check_writable(folder: Path, opt: str) -> None:
+    import tempfile
+
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".softwet-probe-"):
+            pass
+    except OSError as err:
+        raise UserError(f"{opt}: cannot write in {folder}: {err.strerror or err}") from None
+
+
 def output_options(f: Callable) -> Callable:
     path = click.Path(dir_okay=False, path_type=Path)
     f = click.option("--plot", type=path, help="write a figure (PNG; a .pdf also gets a PNG)")(f)
@@ -100,15 +158,25 @@ def output_options(f: Callable) -> Callable:
 
 
 def write_outputs(ds: Any, out: Path | None, plot: Path | None, plotter: Callable) -> None:
+    """Write the result and its figure; each file is checked to be there afterwards."""
     if out is not None:
         from softwet.io.netcdf import write_netcdf
 
         out.parent.mkdir(parents=True, exist_ok=True)
         write_netcdf(ds, out)
-        click.echo(f"wrote {out}", err=True)
+        wrote(out)
     if plot is not None:
         plotter(ds, plot)
-        click.echo(f"wrote {plot}", err=True)
+        wrote(plot)
+
+
+def wrote(path: Path | str) -> None:
+    """Report a written file, after checking that it is there (a write that silently did not
+    happen is an error)."""
+    path = Path(path)
+    if not path.is_file() or path.stat().st_size == 0:
+        raise UserError(f"{path} was not written")
+    click.echo(f"wrote {path}", err=True)
 
 
 def echo_json(obj: Any) -> None:

@@ -12,15 +12,18 @@ from softwet.cli.common import (
     SUMMARY,
     Command,
     UserError,
+    check_outputs,
     echo_json,
     output_options,
     parameter_options,
     print_table,
     user_errors,
     write_outputs,
+    wrote,
 )
-from softwet.cli.options import OptionGroup
+from softwet.cli.options import OptionGroup, SpecType
 from softwet.macro.params import NEWTON, MacroParams, RefineOptions
+from softwet.parameters import specs
 from softwet.physics import SurfaceEnergies
 from softwet.solvers import NewtonOptions
 
@@ -30,7 +33,8 @@ CHAIN_MODEL = OptionGroup(MacroParams, exclude=("ell_ec",))  # the chain sets el
 REFINE = OptionGroup(RefineOptions, table="refine")
 SOLVER = OptionGroup(NewtonOptions, table="solver", defaults=NEWTON)
 _BAR = "{desc}: {n_fmt}/{total_fmt}|{bar}| {elapsed}{postfix}"
-_POSITIVE = click.FloatRange(min=0, min_open=True)
+#: ell_ec of a chain: checked as MacroParams.ell_ec is
+_ELL = SpecType(specs(MacroParams)["ell_ec"], "ell_ec")
 EXTRA = (("substrate_area_change", "relative substrate area change"),
          ("theta_L_error", "theta_L change at the last level"))
 
@@ -79,24 +83,27 @@ def macro_equilibrium_cmd(out: Path | None, plot: Path | None, vtk: Path | None,
     import softwet.macro as api
     from softwet.plots.macro import plot_macro_equilibrium
 
+    check_outputs(out=out, plot=plot, vtk=vtk)
     with user_errors():
         opts = macro_setup(kw)
-    total = opts["refine_opts"].levels + 1
-    with user_errors(), tqdm(total=total, desc="macro equilibrium", bar_format=_BAR,
-                             file=sys.stderr, leave=False) as bar:
+    with user_errors(), tqdm(total=opts["refine_opts"].levels + 1, desc="macro equilibrium",
+                             bar_format=_BAR, file=sys.stderr, leave=False) as bar:
+
+        def on_start(solver: Any) -> None:
+            bar.total = solver.planned_levels(opts["params"].ell_ec) + 1
+            bar.refresh()
 
         def on_level(st: Any) -> None:
             bar.set_postfix({"theta_L": f"{st.theta_L_deg:.5g}", "elements": st.elements},
                             refresh=False)
             bar.update(1)
 
-        res = api.equilibrium(on_level=on_level, **opts)
+        res = api.equilibrium(on_start=on_start, on_level=on_level, **opts)
     with user_errors():
         summary = res.summary()
         write_outputs(res.to_xarray(), out, plot, plot_macro_equilibrium)
         if vtk is not None:
-            vtk.parent.mkdir(parents=True, exist_ok=True)
-            click.echo(f"wrote {res.write_vtk(str(vtk))}", err=True)
+            wrote(res.write_vtk(str(vtk)))
     if as_json:
         echo_json(summary)
     else:
@@ -104,9 +111,9 @@ def macro_equilibrium_cmd(out: Path | None, plot: Path | None, vtk: Path | None,
 
 
 @macro.command("chain", cls=Command)
-@click.option("--ell-ec-start", type=_POSITIVE, default=1e-3, show_default=True,
+@click.option("--ell-ec-start", type=_ELL, default=1e-3, show_default=True,
               help="first elastocapillary length gamma_LV / G [R]")
-@click.option("--ell-ec-stop", type=_POSITIVE, default=1e2, show_default=True,
+@click.option("--ell-ec-stop", type=_ELL, default=1e2, show_default=True,
               help="last elastocapillary length [R]")
 @click.option("--points", type=click.IntRange(min=2), default=11, show_default=True,
               help="number of log-spaced values from start to stop")
@@ -127,6 +134,7 @@ def macro_chain_cmd(ell_ec_start: float, ell_ec_stop: float, points: int, out: P
 
     if ell_ec_start == ell_ec_stop:
         raise UserError("--ell-ec-start and --ell-ec-stop must differ")
+    check_outputs(out=out, plot=plot)
     ratio = ell_ec_stop / ell_ec_start
     values = [ell_ec_start * ratio ** (k / (points - 1)) for k in range(points - 1)] + [ell_ec_stop]
     with user_errors():

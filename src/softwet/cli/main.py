@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 from pathlib import Path
 
 import click
@@ -18,6 +19,12 @@ from softwet.cli.reproduce import reproduce_cmd
 @click.version_option(__version__, prog_name="softwet")
 def main() -> None:
     """softwet: liquid drops on soft solids with a stretch-dependent surface energy."""
+    # a batch scheduler's SIGTERM ends a command like Ctrl-C: checkpoints and results are kept
+    signal.signal(signal.SIGTERM, _interrupt)
+
+
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt(f"signal {signal.Signals(signum).name}")
 
 
 @main.command()

@@ -13,6 +13,7 @@ from softwet.cli.common import (
     SUMMARY,
     Command,
     UserError,
+    check_outputs,
     echo_json,
     fmt,
     output_options,
@@ -20,6 +21,7 @@ from softwet.cli.common import (
     print_table,
     user_errors,
     write_outputs,
+    wrote,
 )
 from softwet.cli.options import OptionGroup
 from softwet.meso.integrate import StepOptions
@@ -71,6 +73,7 @@ def equilibrium_cmd(out: Path | None, plot: Path | None, as_json: bool, **kw: An
     from softwet.meso import equilibria
     from softwet.plots import plot_equilibrium
 
+    check_outputs(out=out, plot=plot)
     with user_errors():
         res = equilibria.equilibrium(**model_setup(kw))
         summary = res.summary()
@@ -107,6 +110,7 @@ def branch_cmd(param: str, start: float, stop: float, points: int, max_step: flo
     from softwet.plots import plot_branch
 
     name = {k.replace("_", "-").lower(): k for k in CONTINUATION}[param.lower()]
+    check_outputs(out=out, plot=plot)
     with user_errors(), tqdm(total=1000, desc=f"branch in {name}", bar_format=_BAR,
                              file=sys.stderr, leave=False) as bar:
 
@@ -138,7 +142,10 @@ EVOLVE_MODEL = OptionGroup(MesoParams, exclude=("full_domain",))  # a run is on 
 @click.option("--checkpoint", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="checkpoint file [default: OUT.ckpt.npz]")
 @click.option("--resume", is_flag=True, help="continue from the checkpoint")
-def evolve_cmd(out: Path, checkpoint: Path | None, resume: bool, **kw: Any) -> None:
+@click.option("--overwrite", is_flag=True, help="replace an existing run at OUT (and its "
+              "checkpoint) instead of refusing")
+def evolve_cmd(out: Path, checkpoint: Path | None, resume: bool, overwrite: bool,
+               **kw: Any) -> None:
     """Time evolution of the gradient dynamics (eq:graddyn1 .. eq:graddyn3).
 
     CONFIG is an optional TOML file of option defaults, as for `softwet meso equilibrium`.
@@ -154,6 +161,9 @@ def evolve_cmd(out: Path, checkpoint: Path | None, resume: bool, **kw: Any) -> N
     ctx = click.get_current_context()
     if kw["times"] is not None and ctx.get_parameter_source("snapshots") is ParameterSource.COMMANDLINE:
         raise UserError("give either --snapshots or --times, not both")
+    if resume and overwrite:
+        raise UserError("give either --resume or --overwrite, not both")
+    check_outputs(out=out, checkpoint=checkpoint)
     with user_errors():
         surface = SURFACE.collect(kw)
         params = EVOLVE_MODEL.collect(kw, surface=surface)
@@ -174,9 +184,9 @@ def evolve_cmd(out: Path, checkpoint: Path | None, resume: bool, **kw: Any) -> N
             bar.set_postfix_str(f"t={t:.3g} dt={dt:.2g} F={energy:.6g}", refresh=False)
 
         ds = evolve(params=params, kinetics=kinetics, **vars_of(initial), **vars_of(run), out=out,
-                    checkpoint=checkpoint, resume=resume, step=step, mesh=mesh,
+                    checkpoint=checkpoint, resume=resume, overwrite=overwrite, step=step, mesh=mesh,
                     progress=progress)
-    click.echo(f"wrote {out}", err=True)
+    wrote(out)
     last = ds.isel(time=-1)
     a = ds.attrs
     rows = [("final time", float(last["time"])), ("steps / rejected",

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import click
 
-from softwet.cli.common import UserError, user_errors
+from softwet.cli.common import UserError, check_outputs, user_errors, wrote
 
 
 @click.group()
@@ -22,14 +23,42 @@ _RUN = click.Path(exists=True, dir_okay=False, path_type=Path)
 _FIG = click.Path(dir_okay=False, path_type=Path)
 
 
-def _plot_run(run: Path, out: Path | None, what: str, plotter: str) -> None:
+#: the variables each figure needs from a run
+NEEDS = {"kymograph": ("h", "xi", "u"), "coarsening": ("n_drops", "mean_drop_size"),
+         "dissipation": ("D_u", "D_h", "D_xi")}
+
+
+def read_run(path: Path, what: str) -> Any:
+    """A run of `softwet meso evolve` with what figure ``what`` needs, or a UserError that says
+    what the file is instead."""
     from softwet.io.netcdf import read_netcdf
+
+    try:
+        ds = read_netcdf(path)
+    except (OSError, ValueError, RuntimeError) as err:
+        raise UserError(f"{path} is not a NetCDF file softwet can read ({err})") from None
+    kind = ds.attrs.get("kind")
+    if kind != "meso_evolve":
+        what_it_is = f"a {kind} result" if kind else "not a softwet result"
+        raise UserError(f"{path} is {what_it_is}; `softwet plot {what}` needs a run of "
+                        "`softwet meso evolve`")
+    missing = [v for v in ("time", *NEEDS[what]) if v not in ds.variables]
+    if missing or ds.sizes.get("time", 0) < 2:
+        raise UserError(f"{path} is a run with {ds.sizes.get('time', 0)} snapshots and without "
+                        f"{', '.join(missing) or 'nothing'}; `softwet plot {what}` needs at "
+                        f"least 2 snapshots of {', '.join(NEEDS[what])}")
+    return ds
+
+
+def _plot_run(run: Path, out: Path | None, what: str, plotter: str) -> None:
     from softwet.plots import dynamics
 
     path = _figure_path(run, out, what)
+    check_outputs(plot=path)
+    ds = read_run(run, what)
     with user_errors():
-        getattr(dynamics, plotter)(read_netcdf(run), path)
-    click.echo(f"wrote {path}", err=True)
+        getattr(dynamics, plotter)(ds, path)
+    wrote(path)
 
 
 @plot.command("kymograph")
@@ -57,14 +86,14 @@ def coarsening_cmd(run: Path, out: Path | None) -> None:
 def dissipation_cmd(runs: tuple[Path, ...], out: Path | None, labels: str | None,
                     which: str) -> None:
     """Dissipation against time, several runs on one plot (fig:dynamics (d))."""
-    from softwet.io.netcdf import read_netcdf
     from softwet.plots.dynamics import plot_dissipation
 
     names = labels.split(",") if labels is not None else None
     if names is not None and len(names) != len(runs):
         raise UserError(f"--labels: {len(names)} labels for {len(runs)} runs")
     path = _figure_path(runs[0], out, "dissipation")
+    check_outputs(plot=path)
+    datasets = [read_run(r, "dissipation") for r in runs]
     with user_errors():
-        plot_dissipation([read_netcdf(r) for r in runs], names, path,
-                         tuple(w.strip() for w in which.split(",")))
-    click.echo(f"wrote {path}", err=True)
+        plot_dissipation(datasets, names, path, tuple(w.strip() for w in which.split(",")))
+    wrote(path)

@@ -48,12 +48,16 @@ def print_reproduce_summary(results: dict[str, dict[str, Any]]) -> None:
 @click.option("--quick", is_flag=True, help="coarse settings (minutes, not the paper's accuracy)")
 @click.option("--workers", type=click.IntRange(min=1), default=2, show_default=True,
               help="local worker processes (1: in this process)")
+@click.option("--scheduler-security", type=click.Path(exists=True, dir_okay=False),
+              default=None, help="Dask configuration file (YAML) with the TLS settings of the "
+              "scheduler (distributed.comm.tls.ca-file, client.cert, client.key, ...)")
 @click.option("--scheduler", type=str, default=None,
-              help="Dask scheduler address tcp://host:port instead of local workers (OUT must be "
+              help="address tcp://host:port of a trusted Dask scheduler (it exchanges pickles) "
+              "instead of local workers (OUT must be "
               "shared with the workers)")
 @click.option("--resume", is_flag=True, help="keep the finished cases in OUT/sweep, run the rest")
 def reproduce_cmd(figures: tuple[str, ...], out_dir: Path, quick: bool, workers: int,
-                  scheduler: str | None, resume: bool) -> None:
+                  scheduler: str | None, scheduler_security: str | None, resume: bool) -> None:
     """Compute and draw the paper's figures (FIGURES: fig1 fig4 ... or all), one sweep for all.
 
     Writes OUT/<figure>.png, .pdf and .nc (the figure's data) and OUT/checks.json (the checks
@@ -69,6 +73,7 @@ def reproduce_cmd(figures: tuple[str, ...], out_dir: Path, quick: bool, workers:
     with user_errors():
         try:
             results = reproduce(chosen, out_dir, quick=quick, workers=workers, scheduler=scheduler,
+                                security=scheduler_security,
                                 resume=resume, progress=True)
         except ReproduceError as err:
             failed, results = err, err.results

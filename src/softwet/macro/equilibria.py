@@ -18,12 +18,13 @@ import ngsolve as ng
 import numpy as np
 import xarray as xr
 
-from softwet.errors import ConvergenceError
+from softwet.errors import ConvergenceError, ParameterError
 from softwet.macro.mesh import contact_neighbours, min_element_size, structured_mesh, top_nodes
 from softwet.macro.model import MacroModel
 from softwet.macro.params import NEWTON, MacroParams, RefineOptions
 from softwet.macro.refine import indicators, refine, symmetrise
 from softwet.macro.solver import newton
+from softwet.physics.surface import check_admissible
 from softwet.solvers import NewtonOptions, NewtonStats
 
 #: Softness at which Newton converges from the flat substrate on any start mesh; a failing
@@ -71,6 +72,7 @@ class MacroSolver:
         self.levels: list[LevelStats] = []
         self.newton_stats: list[NewtonStats] = []
         self.refinements = 0                    # levels refined so far (at most max_levels)
+        self.limited: MacroEquilibrium | None = None  # run_levels stopped early (constant gamma)
 
     # -- solving -------------------------------------------------------------------------------
     def _newton(self, ell_ec: float) -> NewtonStats:
@@ -170,19 +172,58 @@ class MacroSolver:
         self.refinements += 1
         return refine(self.mesh, eta, self.refine_opts.fraction)
 
-    def run_levels(self, ell_ec: float, on_level: Callable[[LevelStats], None] | None = None) -> None:
+    def _limited(self, res: MacroEquilibrium, level: int, err: ConvergenceError
+                 ) -> MacroEquilibrium:
+        ridge = [st.ridge_height for st in res.levels]
+        change = abs(ridge[-1] - ridge[-2]) if len(ridge) > 1 else float("nan")
+        msg = (f"constant surface energies: the finite-strain contact line is singular (the solid "
+               f"surface folds at the tip), and Newton failed on level {level} "
+               f"(contact-line elements {min(contact_neighbours(self.mesh)):.3g} R): the result "
+               f"is that of level {level - 1} (elements {res.h_min:.3g} R); the ridge height "
+               f"{ridge[-1]:.6g} changed by {change:.3g} at its last level, theta_L is the "
+               f"prescribed angle. A Shuttleworth coefficient gamma^1 > 0 regularises the "
+               f"contact line ({str(err).split(';')[0]})")
+        warnings.warn(msg, RuntimeWarning, stacklevel=3)
+        res.warnings.append(msg)
+        return res
+
+    def planned_levels(self, ell_ec: float) -> int:
+        """The levels ``run_levels`` refines: RefineOptions.levels, more on stiff substrates (to
+        resolve ell_ec at the contact line, RefineOptions.ell_resolution), up to max_levels."""
         ro = self.refine_opts
-        n_levels = ro.levels
-        if ro.ell_resolution > 0:        # stiff substrates: resolve ell_ec at the contact line
-            d0 = max(contact_neighbours(self.mesh))
-            need = math.ceil(math.log2(d0 * ro.ell_resolution / ell_ec) - 1e-9)
-            n_levels = min(max(n_levels, need), ro.max_levels)
+        if ro.ell_resolution <= 0:
+            return ro.levels
+        d0 = max(contact_neighbours(self.mesh))
+        need = math.ceil(math.log2(d0 * ro.ell_resolution / ell_ec) - 1e-9)
+        return min(max(ro.levels, need), ro.max_levels)
+
+    def run_levels(self, ell_ec: float, on_level: Callable[[LevelStats], None] | None = None) -> None:
+        """Solve on the start mesh and on ``planned_levels`` refined ones.
+
+        With constant surface energies (gamma^1 = 0 on both sides) the finite-strain contact line
+        is singular: the solid surface folds at the tip under the point force and Newton fails
+        once the elements resolve the fold. There the refinement stops at the last level that
+        converged; ``limited`` then holds that level's result and a warning says why and how far
+        the ridge height had converged (the angle is prescribed).
+        """
+        s = self.params.surface
+        constant = s.gamma_SL1 == 0 and s.gamma_SV1 == 0
+        n_levels = self.planned_levels(ell_ec)
         for level in range(n_levels + 1):
             if level:
+                if constant:
+                    snapshot = self.result(0.0)
+                    snapshot._solver = None
                 self.refine()
             t0 = time.perf_counter()
             angle = self.choose_angle_mode(ell_ec, last=level == n_levels)
-            its = self.solve(ell_ec)
+            try:
+                its = self.solve(ell_ec)
+            except ConvergenceError as err:
+                if not (constant and level):
+                    raise
+                self.limited = self._limited(snapshot, level, err)
+                return
             q = self.contact_quantities()
             st = LevelStats(level, self.mesh.ne, self.model.fes.ndof, min_element_size(self.mesh),
                             its, time.perf_counter() - t0, q["theta_L_deg"], q["ridge_height"],
@@ -261,12 +302,14 @@ class MacroSolver:
 
     def grid_lines(self, half: float = 0.3, n_lines: int = 13, n_samples: int = 201
                    ) -> dict[str, np.ndarray]:
-        """Deformed images of the reference grid lines in [R-half, R+half] x [-2 half, 0].
+        """Deformed images of the reference grid lines in [R-half, R+half] x [-2 half, 0], clipped
+        to the substrate.
 
         Lines X = const and Y = const of the reference state, mapped by x = X + U(X): the view of
         fig:tangential (top row). Returns arrays of shape (2 n_lines, n_samples) for x and y.
         """
-        X0, X1, Y0 = 1.0 - half, 1.0 + half, -2 * half
+        X0, X1 = 1.0 - half, min(1.0 + half, self.params.width / 2)
+        Y0 = max(-2 * half, -self.params.depth)
         s = np.linspace(0.0, 1.0, n_samples)
         lines = [(np.full_like(s, X), Y0 + (0 - Y0) * s) for X in np.linspace(X0, X1, n_lines)]
         lines += [(X0 + (X1 - X0) * s, np.full_like(s, Y)) for Y in np.linspace(Y0, 0, n_lines)]
@@ -283,13 +326,8 @@ class MacroSolver:
         geom, s = prm.geom, prm.surface
         prof = self.profiles()
         ref_area = prm.width * prm.depth
-        warn = []
-        try:
-            s.check_stretch(prof["lam"], "surface stretch")
-        except ValueError as err:
-            warn.append(str(err))
-        for w in warn:
-            warnings.warn(w, stacklevel=3)
+        history = [r for st in self.newton_stats for r in st.residuals]
+        check_admissible(s, q["theta_L_deg"], prof["lam"], f"ell_ec = {self.ell_ec:.4g}", history)
         # first-order convergence in the element size: the last change estimates the error
         free = [st.theta_L_deg for st in self.levels if st.angle != "held"]
         err = abs(free[-1] - free[-2]) if len(free) >= 2 else float("nan")
@@ -314,7 +352,7 @@ class MacroSolver:
             "energy": e["elastic"] + e["surface_SL"] + e["surface_SV"] + e_LV - flat,
             "volume": volume, "pressure": geom.laplace_pressure(s.gamma_LV, r, th),
             "lam_min": float(np.min(prof["lam"])), "lam_max": float(np.max(prof["lam"])),
-            "converged": True, "admissible": not warn,
+            "converged": True, "admissible": True,
             "theta_L_error": err, "energy_elastic": e["elastic"],
             "energy_surface_SL": e["surface_SL"], "energy_surface_SV": e["surface_SV"],
             "energy_LV": e_LV, "substrate_area": e["area"],
@@ -324,7 +362,7 @@ class MacroSolver:
             "seconds": seconds}
         return MacroEquilibrium(params=prm, refine_opts=self.refine_opts, scalars=scalars,
                                 energy_parts=e, levels=list(self.levels), profiles=prof,
-                                grid=self.grid_lines(), warnings=warn, _solver=self)
+                                grid=self.grid_lines(), _solver=self)
 
 
 @dataclass
@@ -385,7 +423,9 @@ class MacroEquilibrium:
         """Fields on the deformed mesh for ParaView (.vtu); returns the file written."""
         sol = self._solver
         if sol is None:
-            raise RuntimeError("this result no longer holds its finite-element state")
+            raise ParameterError("vtk", str(path), "a result that holds its finite-element state",
+                                 "a chain point, or a result whose refinement was limited, "
+                                 "keeps only its profiles")
         u, p = sol.gf.components[0], sol.gf.components[1]
         F = ng.Id(2) + ng.Grad(u)
         base = str(path)[:-4] if str(path).endswith(".vtu") else str(path)
@@ -406,16 +446,24 @@ def _options(refine_opts: RefineOptions | None, newton_opts: NewtonOptions | Non
 def equilibrium(params: MacroParams | None = None, refine_opts: RefineOptions | None = None,
                 newton_opts: NewtonOptions | None = None,
                 on_level: Callable[[LevelStats], None] | None = None,
+                on_start: Callable[[MacroSolver], None] | None = None,
                 **changes: Any) -> MacroEquilibrium:
     """Neo-Hookean equilibrium at ``params`` (fields may be overridden by keyword).
 
-    Example: ``equilibrium(ell_ec=0.1, gamma_SV1=1.0, lam_inf=1.2)``.
+    Example: ``equilibrium(ell_ec=0.1, gamma_SV1=1.0, lam_inf=1.2)``. ``on_start(solver)`` sees
+    the solver before the first level (e.g. for ``solver.planned_levels``), ``on_level`` each
+    level's statistics.
     """
     params = (params or MacroParams()).with_(**changes) if changes else (params or MacroParams())
     ro, no = _options(refine_opts, newton_opts)
     t0 = time.perf_counter()
     solver = MacroSolver(params, ro, no)
+    if on_start:
+        on_start(solver)
     solver.run_levels(params.ell_ec, on_level)
+    if solver.limited is not None:
+        solver.limited.scalars["seconds"] = time.perf_counter() - t0
+        return solver.limited
     return solver.result(time.perf_counter() - t0)
 
 

@@ -27,12 +27,13 @@ class MacroParams:
     """
 
     surface: SurfaceEnergies = field(default_factory=SurfaceEnergies)
-    ell_ec: float = param(0.1, "elastocapillary length gamma_LV / G [R]", lo=0, lo_open=True,
-                          why="ell_ec = gamma_LV / G needs a positive shear modulus G")
+    ell_ec: float = param(0.1, "elastocapillary length gamma_LV / G [R]", lo=1e-4, hi=1e4,
+                          why="the range where the model is tested")
     width: float = param(8.0, "width of the reference substrate [R]; the contact lines sit at "
-                         "X = +-R", lo=2, lo_open=True,
-                         why="the contact lines X = +-R must lie inside the substrate")
-    depth: float = param(8.0, "depth of the reference substrate [R]", lo=0, lo_open=True)
+                         "X = +-R", lo=2.5, hi=256,
+                         why="the substrate must reach beyond the contact lines X = +-R")
+    depth: float = param(8.0, "depth of the reference substrate [R]", lo=0, hi=256,
+                         lo_open=True)
     full_domain: bool = param(False, "solve on the whole substrate (default: half domain, "
                               "mirror symmetry)")
     prescribed_angle: float | None = param(

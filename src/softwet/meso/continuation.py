@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from softwet.errors import ConvergenceError, ParameterError
+from softwet.errors import ConvergenceError, InadmissibleError, ParameterError
 from softwet.io.netcdf import sequence_dataset
 from softwet.meso.equilibria import (
     NEWTON,
@@ -126,13 +126,18 @@ def _correct(family: Callable[[float], Any], name: str, zp: np.ndarray, tp: floa
 Adapt = Callable[[Callable[[float], Any], np.ndarray, float], tuple]
 
 
+class StopBranch(Exception):  # noqa: N818 - a signal, not an error
+    """Raised by ``on_point`` to end a branch at that point; the message says why."""
+
+
 def follow(family: Callable[[float], Any], z: np.ndarray, t0: float, t1: float, name: str,
            solver: NewtonOptions, opts: ContinuationOptions, *, adapt: Adapt | None = None,
            on_point: Callable[[Any, np.ndarray, float], None] | None = None) -> BranchStats:
     """Follow the solutions of family(t).residual(z) = 0 from the solution z at t0 towards t1.
 
     ``adapt(family, z, t) -> (family, z, changed)`` may rebuild the discretisation after a
-    point; ``on_point(problem, z, t)`` sees every point, the first included.
+    point; ``on_point(problem, z, t)`` sees every point, the first included, and may end the
+    branch there by raising StopBranch (its message becomes ``stats.stopped``).
     """
     stats = BranchStats()
     clock = time.perf_counter()
@@ -140,13 +145,21 @@ def follow(family: Callable[[float], Any], z: np.ndarray, t0: float, t1: float, 
     lo, hi = min(t0, t1), max(t0, t1)
     span = hi - lo
 
-    def accept(z: np.ndarray, t: float) -> None:
+    def accept(z: np.ndarray, t: float) -> bool:
+        """Record a point; False if on_point ended the branch."""
+        try:
+            if on_point is not None:
+                on_point(family(t), z, t)
+        except StopBranch as stop:
+            stats.stopped = str(stop)
+            return False
         stats.points += 1
-        if on_point is not None:
-            on_point(family(t), z, t)
+        return True
 
     t = t0
-    accept(z, t)
+    if not accept(z, t):
+        stats.seconds = time.perf_counter() - clock
+        return stats
     tz, tt = _tangent(family(t), z, name, None)
     tau = (tz * direction, tt * direction)
     ds = opts.ds0
@@ -187,8 +200,7 @@ def follow(family: Callable[[float], Any], z: np.ndarray, t0: float, t1: float, 
         if prev[1] * tau[1] < 0:
             stats.folds.append(tn)
         z, t = zn, tn
-        accept(z, t)
-        if last:
+        if not accept(z, t) or last:
             break
         if not lo - 1e-12 * max(span, 1.0) <= t <= hi + 1e-12 * max(span, 1.0):
             stats.stopped = f"the branch left [{lo:.6g}, {hi:.6g}] at t = {t:.6g}"
@@ -222,6 +234,12 @@ def branch(params: MesoParams | None = None, param: str = "ell_ec", start: float
     start = params.flat()[param] if start is None else start
     if stop is None:
         raise ParameterError("stop", stop, "a parameter value")
+    for name, value in (("start", start), ("stop", stop)):
+        try:
+            params.with_(**{param: value})
+        except ParameterError as err:
+            raise ParameterError(name, value, f"a value of {param} the model accepts",
+                                 str(err)) from None
     params = params.with_(**{param: start})
     t0, t1 = cp.to_t(start), cp.to_t(stop)
     if t0 == t1:
@@ -243,7 +261,12 @@ def branch(params: MesoParams | None = None, param: str = "ell_ec", start: float
     records, fields = [], []
 
     def on_point(pr: MesoProblem, z: np.ndarray, t: float) -> None:
-        row = dict(result_from_state(State(pr, z, NewtonStats()), mesh).scalars)
+        try:
+            row = dict(result_from_state(State(pr, z, NewtonStats()), mesh).scalars)
+        except InadmissibleError as err:
+            raise StopBranch(f"the branch reached the edge of the admissible states at {param} = "
+                             f"{cp.from_t(t):.6g}: {str(err).split('; residual history')[0]}"
+                             ) from None
         row[param] = cp.from_t(t)
         records.append(row)
         fields.append(full_fields(pr, z))

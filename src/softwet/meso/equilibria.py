@@ -11,7 +11,6 @@ longer fits ell_ec.
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
@@ -19,18 +18,19 @@ import numpy as np
 import xarray as xr
 
 from softwet.analysis.contact_angle import liquid_angle
-from softwet.errors import ConvergenceError
+from softwet.errors import ConvergenceError, InadmissibleError
 from softwet.meso.energy import NFIELD, lam_of
 from softwet.meso.mesh import MeshOptions, graded_mesh
 from softwet.meso.options import NEWTON
 from softwet.meso.params import MesoParams
 from softwet.meso.problem import MesoProblem, initial_radius
 from softwet.meso.solver import newton
-from softwet.physics.surface import LAM_CONVEX_MIN
+from softwet.physics.surface import check_admissible
 from softwet.solvers import NewtonOptions, NewtonStats
 
 #: the stiffest state, from which soft equilibria are reached by homotopy
 ELL_START = 1e-3
+
 #: one-sided contact-line values are fitted from this distance (in h_a) on: the wetting
 #: potential decays only algebraically, f ~ (h_a / h)^2, into the drop
 CONTACT_DELTA = 40.0
@@ -115,13 +115,16 @@ def adapt(state: State, mesh: MeshOptions, solver: NewtonOptions, max_remesh: in
 
 
 def cold_start(params: MesoParams, mesh: MeshOptions, solver: NewtonOptions) -> State:
-    problem = make_problem(params, initial_radius(params), mesh)
+    """Newton from a cap at Young's angle, on a mesh graded for the front's slope there."""
+    slope = math.tan(math.radians(params.theta_Y_inf_deg))
+    problem = make_problem(params, initial_radius(params), mesh, slope if slope > 1 else 0.0)
     z, st = solve(problem, problem.cap_state(), solver)
     return adapt(State(problem, z, st), mesh, solver)
 
 
 def initial_state(params: MesoParams, mesh: MeshOptions, solver: NewtonOptions) -> State:
     """Converged state for ``params``: cold start at ell_ec <= ELL_START, then homotopy."""
+    params.check_drop()
     if params.ell_ec <= ELL_START:
         return cold_start(params, mesh, solver)
     state = cold_start(params.with_(ell_ec=ELL_START), mesh, solver)
@@ -188,7 +191,6 @@ class MesoEquilibrium:
     angle: dict[str, float]
     stats: NewtonStats
     mesh: MeshOptions = field(default_factory=MeshOptions)
-    warnings: list[str] = field(default_factory=list)
 
     def __getattr__(self, name: str) -> Any:
         scalars = self.__dict__.get("scalars", {})
@@ -244,8 +246,6 @@ class MesoEquilibrium:
                             {"long_name": "position (element midpoints)", **_length()})}
         extra = {f"mesh_{k}": v for k, v in asdict(self.mesh).items()}
         extra |= {f"angle_{k}": v for k, v in self.angle.items()}
-        if self.warnings:
-            extra["warnings"] = "; ".join(self.warnings)
         return result_dataset("meso_equilibrium", "meso", self.scalars, self.params.flat(),
                               data=data, coords=coords, stats=self.stats.as_dict(), attrs=extra)
 
@@ -304,35 +304,32 @@ def result_from_state(state: State, mesh: MeshOptions) -> MesoEquilibrium:
     m = pr.multiplicity
     parts = {k: m * v for k, v in E.parts(y, pr.par).items()}
     e_flat = m * E.value(flat.ravel(), pr.par)
-    angle = liquid_angle(x, h, xi, p.h_a, p.long_wave)
+    try:
+        angle = liquid_angle(x, h, xi, p.h_a, p.long_wave)
+    except (ValueError, np.linalg.LinAlgError) as err:
+        raise InadmissibleError(f"no drop in the equilibrium at ell_ec = {p.ell_ec:.4g}: {err} "
+                                "(h_a too large for the drop, or the liquid spread into a film)",
+                                state.stats.residuals) from None
     r = angle["r"]
     x_cl = angle["x_cl_right"]
     lam_inf = p.surface.lam_inf
     u_cl = float(np.interp(x_cl, x, u - (lam_inf - 1.0) * (x - u)))
     contact = contact_values(p, x, xi, u, angle, CONTACT_DELTA * p.h_a)
-    warn = []
-    if contact["lam_min"] <= LAM_CONVEX_MIN:
-        warn.append(f"stretch lam = {contact['lam_min']:.4g} <= {LAM_CONVEX_MIN}: lam*gamma(lam) "
-                    "is not convex there (thermodynamically inadmissible)")
     lam = lam_of(np.diff(xi) / np.diff(x), np.diff(u) / np.diff(x), p.long_wave)
-    c = p.surface.cos_theta_Y(lam)
-    if np.any(np.abs(c) >= 1):
-        warn.append("the local Young angle leaves partial wetting: |cos theta_Y(lam)| >= 1 "
-                    f"for lam in [{lam.min():.4g}, {lam.max():.4g}]")
+    check_admissible(p.surface, angle["theta_L_deg"], lam, f"ell_ec = {p.ell_ec:.4g}",
+                     state.stats.residuals)
     scalars = {"theta_L_deg": angle["theta_L_deg"], "theta_Y_inf_deg": p.theta_Y_inf_deg,
                "theta_neumann_deg": contact.pop("theta_neumann_deg"), "r": r,
                "ell_ec": p.ell_ec, "ell_ec_over_r": p.ell_ec / r,
                "ridge_height": angle["ridge_height"], **contact, "u_cl": u_cl,
                "energy": sum(parts.values()) - e_flat,
                "volume": float(np.trapezoid(h - p.h_a, x)), "pressure": float(z[pr.N]),
-               "converged": state.stats.converged, "admissible": not warn,
+               "converged": state.stats.converged, "admissible": True,
                "xi_integral": float(np.trapezoid(xi, x)),
                "theta_max_slope_deg": angle["theta_max_slope_deg"], "nodes": int(x.size),
                **{f"energy_{k}": v for k, v in parts.items()}}
-    for w in warn:
-        warnings.warn(w, RuntimeWarning, stacklevel=3)
     return MesoEquilibrium(params=p, x=x, h=h, xi=xi, u=u, scalars=scalars, angle=angle,
-                           stats=state.stats, mesh=mesh, warnings=warn)
+                           stats=state.stats, mesh=mesh)
 
 
 def equilibrium(params: MesoParams | None = None, *, mesh: MeshOptions | None = None,

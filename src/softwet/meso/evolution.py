@@ -80,7 +80,7 @@ from softwet.meso.dynamics import Kinetics, MesoDynamics
 from softwet.meso.initial import MESH, initial_condition
 from softwet.meso.integrate import BDF2State, IDAState, IntegrationError, State, StepOptions, bdf2
 from softwet.meso.mesh import MeshOptions
-from softwet.meso.options import InitialCondition, RunOptions
+from softwet.meso.options import T_MAX, InitialCondition, RunOptions
 from softwet.meso.params import MesoParams
 from softwet.meso.runfile import (
     FIELDS,
@@ -103,15 +103,15 @@ def output_times(t_end: float | None, snapshots: int = 50,
     """The positive output times (t = 0 is recorded as well)."""
     if times is not None:
         out = np.unique(np.asarray(times, dtype=float).ravel())
-        if out.size == 0 or not np.all(np.isfinite(out)) or out[0] <= 0:
-            raise ParameterError("times", list(out), "finite output times > 0")
+        if out.size == 0 or not np.all(np.isfinite(out)) or out[0] <= 0 or out[-1] > T_MAX:
+            raise ParameterError("times", list(out), f"output times in (0, {T_MAX:g}]")
         if t_end is not None:
             if out[-1] > t_end:
                 raise ParameterError("times", float(out[-1]), f"times <= t_end = {t_end:g}")
             out = np.unique(np.append(out, t_end))
         return out
-    if t_end is None or not (math.isfinite(t_end) and t_end > 0):
-        raise ParameterError("t_end", t_end, "a finite end time > 0 (or output times)")
+    if t_end is None or not (math.isfinite(t_end) and 0 < t_end <= T_MAX):
+        raise ParameterError("t_end", t_end, f"an end time in (0, {T_MAX:g}] (or output times)")
     if int(snapshots) < 1:
         raise ParameterError("snapshots", snapshots, "at least 1")
     return np.geomspace(t_end * 1e-6, t_end, int(snapshots)) if snapshots > 1 else np.array([t_end])
@@ -139,7 +139,8 @@ def evolve(params: MesoParams | None = None, *, kinetics: Kinetics = KINETICS,
            t_end: float | None = None, snapshots: int = 50, times: Any = None,
            out: str | os.PathLike[str] | None = None,
            checkpoint: str | os.PathLike[str] | None = None, checkpoint_every: float = 60.0,
-           resume: bool = False, until_steady: float | None = None, integrator: str = "bdf2",
+           resume: bool = False, overwrite: bool = False, until_steady: float | None = None,
+           integrator: str = "bdf2",
            step: StepOptions = STEP, mesh: MeshOptions = MESH,
            callback: Callable[[float, dict, dict], Any] | None = None,
            progress: Callable[[float, float, float], Any] | None = None,
@@ -152,7 +153,9 @@ def evolve(params: MesoParams | None = None, *, kinetics: Kinetics = KINETICS,
     default) or 'substrate'. Parameters as a MesoParams and/or keyword changes
     (``ell_ec=0.05, gamma_SV1=1.0``). ``integrator``: 'bdf2' (our BDF2, the default) or
     'ida' (SUNDIALS IDA). ``callback(t, fields, scalars)`` is called at each snapshot,
-    ``progress(t, dt, energy)`` after each accepted (internal) step. Raises EvolveError (an
+    ``progress(t, dt, energy)`` after each accepted (internal) step. An existing ``out`` or
+    checkpoint is continued with ``resume=True`` (the file is validated against the checkpoint)
+    or replaced with ``overwrite=True``, never silently overwritten. Raises EvolveError (an
     IntegrationError) after writing the data so far and a checkpoint when the integration
     fails (IDA gives up, or the BDF2 step size falls below ``step.dt_min``).
     """
@@ -182,6 +185,14 @@ def evolve(params: MesoParams | None = None, *, kinetics: Kinetics = KINETICS,
               "softwet_version": softwet.__version__}
     run = RunStore(system, flat, out, ckpt, config, attrs, callback=callback,
                energy_slack=step.energy_slack)
+    if out is not None and ckpt is not None and out.resolve() == ckpt.resolve():
+        raise ParameterError("checkpoint", os.fspath(ckpt), "a file other than the output file")
+    if not resume and not overwrite:
+        for name, p in (("out", out), ("checkpoint", ckpt)):
+            if p is not None and p.exists():
+                raise ParameterError(name, os.fspath(p), "a new file", "a run is there: resume "
+                                     "it (resume=True, --resume) or replace it (overwrite=True, "
+                                     "--overwrite)")
     for p in (out, ckpt):
         if p is not None:
             p.parent.mkdir(parents=True, exist_ok=True)
@@ -203,7 +214,7 @@ def evolve(params: MesoParams | None = None, *, kinetics: Kinetics = KINETICS,
         if out is not None:
             if not out.exists():
                 raise ParameterError("resume", os.fspath(out), "the run's existing output file")
-            recs = read_records(out, k0)
+            recs = read_records(out, k0, x, ck["rows"])
             run.records = [(t, {}, sc) for t, _, sc in rows_to_records(ck, [{}] * k0)]
             create_nc(out, x, {**attrs, "status": "running"}, recs)
         else:

@@ -14,13 +14,17 @@ from typing import Any
 import numpy as np
 
 from softwet.errors import ParameterError
-from softwet.meso.mesh import MeshOptions, graded_mesh
+from softwet.meso.mesh import MAX_NODES, NODE_BYTES, MeshOptions, graded_mesh
 from softwet.meso.options import InitialCondition
 from softwet.meso.params import H_PIN, MesoParams
 
 CAP_MARGIN = 40.0  # h_a beyond the contact line's travel covered by the fine mesh window
 SUBSTRATE_BUMP = (0.01, 0.3)  # amplitude and width (standard deviation) of the xi bump
 MESH = MeshOptions()
+#: elements per spinodal wavelength a film needs at least
+FILM_RESOLUTION = 10.0
+#: above this film height (h_a) a drop is its circular cap (rigid_drop)
+H_CORE = 30.0
 
 Initial = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float | None]
 
@@ -110,7 +114,17 @@ def film(params: MesoParams, film_height: float = 3.0, amplitude: float = 1e-3, 
         raise ParameterError("film_dx", dx, "a finite value > 0")
     if not (math.isfinite(amplitude) and 0 <= amplitude < 0.5):
         raise ParameterError("amplitude", amplitude, "0 <= amplitude < 0.5")
-    n = max(int(math.ceil(L / (dx * h_a))), 8)
+    if dx * h_a > lam_s / FILM_RESOLUTION:
+        raise ParameterError("film_dx", dx, f"film_dx <= {lam_s / FILM_RESOLUTION / h_a:.4g}",
+                             f"the spinodal wavelength {lam_s:.4g} needs {FILM_RESOLUTION:g} "
+                             "elements")
+    n = math.ceil(L / (dx * h_a))
+    if n > MAX_NODES:
+        raise ParameterError("film_dx" if length is None else "length", dx if length is None
+                             else L, f"a film of at most {MAX_NODES:.0e} nodes",
+                             f"length / (film_dx h_a) = {n:.3g} nodes (about "
+                             f"{n * NODE_BYTES / 2**30:.3g} GiB)")
+    n = max(n, 8)
     x, period = _periodic(np.linspace(0.0, L, n + 1), periodic)
     k_c = math.sqrt(-d2f_dh2(params, h0) / params.surface.gamma_LV)
     J = min(max(int(2 * k_c * L / (2 * math.pi)), 1), n // 2 - 1)
@@ -149,6 +163,7 @@ def initial_condition(params: MesoParams, ic: InitialCondition,
     periodic = (initial == "film") if ic.periodic is None else ic.periodic
     meshs = {f"mesh_{k}": v for k, v in asdict(mesh).items()}
     if initial == "cap":
+        params.check_drop()
         angle = default_angle(params) if ic.initial_angle is None else ic.initial_angle
         settings: dict[str, Any] = {"initial_angle": angle, **meshs}
         state = cap(params, angle, mesh, periodic)
@@ -160,8 +175,60 @@ def initial_condition(params: MesoParams, ic: InitialCondition,
         L = 100 * spinodal_wavelength(params, hf * params.h_a) if ic.length is None else ic.length
         settings = {"film_height": hf, "amplitude": amplitude, "seed": seed, "length": L,
                     "film_dx": film_dx}
-        state = film(params, hf, amplitude, seed, L, film_dx, periodic)
+        state = film(params, hf, amplitude, seed, ic.length, film_dx, periodic)
     else:
         settings = dict(meshs)
         state = substrate(params, mesh, periodic)
     return state, {"initial": initial, "periodic": periodic, **settings}
+
+
+def rigid_drop(params: MesoParams, x: np.ndarray, r_pin: float, theta: float
+               ) -> tuple[np.ndarray, float]:
+    """The equilibrium film h(x) of a drop on the rigid prestretched substrate, and its Laplace
+    pressure P: the initial guess of the equilibrium solver, good up to theta -> 90 deg.
+
+    On a flat substrate the Euler-Lagrange equation of eq:thinfilm has the first integral
+    gamma_LV / m(h') + f(h) - P h = gamma_LV + f(h_a) - P h_a (full curvature; gamma_LV h'^2 / 2
+    = f(h) - f(h_a) - P (h - h_a) in the long-wave form), which gives h' as a function of h. The
+    core of the drop, where f is negligible, is the circular cap of angle theta (rad) with
+    P = gamma_LV sin(theta) / r; the contact region, from 30 h_a down to the film, is integrated
+    from h'(h); the profile is placed so that h = H_PIN h_a at |x| = r_pin.
+    """
+    s, h_a = params.surface, params.h_a
+    gLV, lam = s.gamma_LV, s.lam_inf
+    wet = params.wetting
+    f_a = float(wet(h_a, lam))
+    hc = H_CORE * h_a
+    # h from the film to hc, clustered at h_a, where the slope vanishes exponentially
+    hh = h_a + (hc - h_a) * np.geomspace(1e-6, 1.0, 400)
+    geom = params.geom
+    # the core: the circular cap; in the long-wave form a parabola of edge slope 2 sin(theta/2),
+    # where gamma_LV h'^2 / 2 = gamma_LV (1 - cos theta) far from the substrate
+    curvatures = geom.laplace_pressure(1.0, 1.0, math.pi / 2)  # principal curvatures: 1 or 2
+    edge = 2 * math.sin(theta / 2)
+
+    def core(ax: np.ndarray, r: float, P: float) -> np.ndarray:
+        if params.long_wave:
+            return P / (2 * curvatures * gLV) * (r**2 - ax**2)
+        return geom.cap_height(ax, r, theta)
+
+    r = r_pin
+    for _ in range(3):  # place h = H_PIN h_a at r_pin
+        P = (curvatures * gLV * edge / r if params.long_wave
+             else geom.laplace_pressure(gLV, r, theta))
+        rest = f_a - wet(hh, lam) + P * (hh - h_a)
+        slope = (np.sqrt(np.maximum(-2 * rest / gLV, 0.0)) if params.long_wave else
+                 np.sqrt(np.maximum(1 / np.minimum(1 + rest / gLV, 1.0) ** 2 - 1, 0.0)))
+        slope = np.maximum(slope, 1e-12)
+        # distance from the point where the cap reaches hc: the integral of dh / h' up to hc
+        inv = 1 / slope
+        steps = (inv[1:] + inv[:-1]) / 2 * np.diff(hh)
+        grid = np.linspace(0.0, r, 2001)
+        x_core = float(np.interp(-(hc - h_a), -core(grid, r, P), grid))  # core(x_core) = hc - h_a
+        x_h = x_core + np.concatenate([np.cumsum(steps[::-1])[::-1], [0.0]])  # decreasing in h
+        r += r_pin - float(np.interp(H_PIN * h_a, hh, x_h))
+    ax = np.abs(np.asarray(x, float))
+    h = h_a + np.maximum(core(ax, r, P), 0.0)
+    edge = ax > x_core
+    h[edge] = np.interp(ax[edge], x_h[::-1], hh[::-1], left=hc, right=h_a)
+    return h, float(P)

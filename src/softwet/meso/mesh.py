@@ -17,6 +17,7 @@ relaxes over lengths of order ell_ec. Convergence criterion (docs/meso.md): thet
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -29,19 +30,19 @@ from softwet.parameters import check, param
 class MeshOptions:
     """Mesh grading; lengths in units of h_a (dx_cl, window) or of the drop (dx_max, L_*)."""
 
-    dx_cl: float = param(0.25, "spacing at the contact line [h_a / max(1, |h'|)^1.5]", lo=0,
-                         lo_open=True)
-    window: float = param(40.0, "half-width of the fine window [h_a]", lo=0, lo_open=True)
+    dx_cl: float = param(0.25, "spacing at the contact line [h_a / max(1, |h'|)^1.5]", lo=1e-3,
+                         hi=10)
+    window: float = param(40.0, "half-width of the fine window [h_a]", lo=1, hi=1e4)
     growth: float = param(0.05, "growth of the spacing with distance", lo=0, hi=0.5,
                           lo_open=True)
     dx_max: float = param(0.25, "largest spacing [drop units, times max(1, ell_ec / r)]", lo=0,
-                          lo_open=True)
-    L_min: float = param(3.0, "smallest domain half-length [r]", lo=1.2, lo_open=True,
+                          hi=1, lo_open=True)
+    L_min: float = param(3.0, "smallest domain half-length [r]", lo=1.2, hi=1e3, lo_open=True,
                          why="the domain must reach beyond the drop")
-    L_ell: float = param(15.0, "domain half-length beyond the drop [ell_ec]", lo=0,
+    L_ell: float = param(15.0, "domain half-length beyond the drop [ell_ec]", lo=0, hi=1e3,
                          lo_open=True)
     max_dilation: float = param(0.05, "remesh when the mesh has been stretched by more than "
-                                "this", lo=0, lo_open=True)
+                                "this", lo=0, hi=0.5, lo_open=True)
 
     def __post_init__(self) -> None:
         check(self, "mesh.")
@@ -59,6 +60,26 @@ class MeshOptions:
         return self.dx_cl * h_a / max(1.0, front_slope) ** 1.5
 
 
+#: the largest mesh the models build, and the memory one node takes (fields, Jacobian, LU)
+MAX_NODES = 2_000_000
+NODE_BYTES = 2000
+
+
+def estimated_nodes(r_cl: float, L: float, fine: float, half: float, growth: float,
+                    dx_max: float) -> float:
+    """The nodes of graded_mesh on [0, L] without building it: the fine window, then spacing
+    fine + growth d (d the distance beyond the window) up to dx_max, on both sides."""
+    d_cap = (dx_max - fine) / growth  # where the spacing reaches dx_max
+
+    def side(length: float) -> float:
+        d = max(length - half, 0.0)
+        graded = min(d, d_cap)
+        return (min(length, half) / fine + math.log1p(growth * graded / fine) / growth
+                + max(d - d_cap, 0.0) / dx_max)
+
+    return side(r_cl) + side(L - r_cl)
+
+
 def graded_mesh(r_cl: float, h_a: float, ell_ec: float, opts: MeshOptions,
                 full: bool = False, L: float | None = None,
                 front_slope: float = 0.0) -> tuple[np.ndarray, int]:
@@ -71,6 +92,11 @@ def graded_mesh(r_cl: float, h_a: float, ell_ec: float, opts: MeshOptions,
         raise ParameterError("r_cl", r_cl, f"0 < r_cl < L = {L:g}")
     fine, half = opts.fine_spacing(h_a, front_slope), opts.window * h_a
     dx_max = max(opts.dx_max * max(1.0, ell_ec / r_cl) * r_cl, fine)
+    n = estimated_nodes(r_cl, L, fine, half, opts.growth, dx_max) * (2 if full else 1)
+    if n > MAX_NODES:
+        raise ParameterError("mesh", f"{n:.3g} nodes", f"at most {MAX_NODES:.0e} nodes "
+                             f"(about {n * NODE_BYTES / 2**30:.3g} GiB)", "the domain is too long "
+                             "or the spacing too fine: check --mesh-*, --volume, --ell-ec")
 
     def spacing(x: float) -> float:
         d = max(abs(x - r_cl) - half, 0.0)

@@ -16,6 +16,8 @@ from softwet.solvers import NewtonOptions
 NEWTON = NewtonOptions()
 INITIAL = ("cap", "film", "substrate")
 INTEGRATORS = ("bdf2", "ida")
+#: the latest end time of a run (a coarsening film is tested to 1e6)
+T_MAX = 1e12
 
 
 @dataclass(frozen=True)
@@ -42,7 +44,7 @@ class InitialCondition:
                                         "theta_Y(lam_inf); below theta_Y(lam_inf) the drop "
                                         "recedes]", lo=0, hi=90, lo_open=True, hi_open=True)
     film_height: float | None = param(None, "mean height of the film [h_a; default 3]", lo=0,
-                                      lo_open=True)
+                                      hi=100, lo_open=True)
     amplitude: float | None = param(None, "relative RMS amplitude of the film's random "
                                     "perturbation [default 1e-3]", lo=0, hi=0.5, hi_open=True)
     seed: int | None = param(None, "seed of the film's perturbation [default 0]", kind=int, lo=0)
@@ -72,8 +74,9 @@ class RunOptions:
     """What a run records and when it stops (evolve's output file and checkpoint are paths)."""
 
     t_end: float | None = param(None, "end time (required unless --times is given)", lo=0,
-                                lo_open=True)
-    snapshots: int = param(50, "number of log-spaced output times (besides t = 0)", lo=1)
+                                hi=T_MAX, lo_open=True)
+    snapshots: int = param(50, "number of log-spaced output times (besides t = 0)", lo=1,
+                           hi=100_000)
     times: list[float] | None = param(None, "output times instead of --snapshots, e.g. "
                                       "0.1,1,10", kind=list)
     checkpoint_every: float = param(60.0, "wall-clock seconds between checkpoints", lo=0,

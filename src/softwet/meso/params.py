@@ -24,6 +24,15 @@ from softwet.physics.wetting import WettingPotential, wetting_potential
 
 #: film height that marks the contact line (and a drop), in units of h_a
 H_PIN = 2.0
+#: a drop is at least this many h_a high (its liquid angle is measured above 10 h_a)
+H_RATIO = 15.0
+#: the Young angles of the mesoscopic model (deg): h(x) cannot overhang, and a flat drop must
+#: stay thick against h_a
+THETA_MIN, THETA_MAX = 2.0, 85.0
+#: the substrate tension under the adsorption layer may fall this far below zero (units of
+#: gamma_LV): the wrinkles it would allow are then shorter than 0.1 h_a, below any mesh here
+#: (fig:sinking's theta_Y^0 = 48.19 deg with gamma_SL^0 = 1/3 sits at -2e-5)
+WRINKLE_TOL = 1e-3
 #: the physical parameters the energy depends on (MesoParams.physical)
 PHYSICAL = ("gamma_LV", "gamma_SL0", "gamma_SL1", "gamma_SV0", "gamma_SV1", "lam_inf", "ell_ec",
             "h_a", "volume")
@@ -102,11 +111,11 @@ class MesoParams:
 
     surface: SurfaceEnergies = field(default_factory=SurfaceEnergies)
     ell_ec: float = param(0.1, "elastocapillary length sqrt(gamma_LV/kappa) [drop units]",
-                          lo=1e-6, hi=1e6)
+                          lo=1e-4, hi=1e4, why="the range where the model is tested")
     h_a: float = param(5e-4, "adsorption-layer (precursor) height h_a [drop units]", lo=0,
                        hi=0.05, lo_open=True, why="h_a must be small against the drop")
     volume: float | None = param(None, "liquid area int (h - h_a) dx [default: the cap of "
-                                 "half-width 1 at theta_Y^0]", lo=0, lo_open=True)
+                                 "half-width 1 at theta_Y^0]", lo=0, hi=1e4, lo_open=True)
     long_wave: bool = param(False, "long-wave (small-slope) energy instead of full curvature",
                             negative="full-curvature")
     full_domain: bool = param(False, "solve on the whole domain (default: half domain, mirror "
@@ -117,9 +126,41 @@ class MesoParams:
 
     def __post_init__(self) -> None:
         check(self)
-        if self.h_a > 0.1 * self.volume_value**0.5:
-            raise ParameterError("h_a", self.h_a, f"h_a <= {0.1 * self.volume_value**0.5:.3g} "
-                                 "(10% of sqrt(volume))")
+        theta = self.surface.theta_Y_inf_deg
+        if not THETA_MIN <= theta <= THETA_MAX:
+            given = self.surface.theta_Y0
+            raise ParameterError("theta_Y0", given if given is not None else
+                                 self.surface.theta_Y0_deg, "a Young angle theta_Y "
+                                 f"at lam_inf in [{THETA_MIN:g}, {THETA_MAX:g}] deg in the "
+                                 "mesoscopic model", f"theta_Y(lam_inf) = {theta:.4g} deg: "
+                                 + ("the film h(x) cannot overhang; use the neo-Hookean model "
+                                    "(softwet macro) for large angles" if theta > THETA_MAX else
+                                    "a flatter drop is thinner than its adsorption layer can "
+                                    "resolve"))
+        s = self.surface
+        tension = float(s.Upsilon_SV(s.lam_inf)) - s.gamma_LV  # eq:meso-upsilon at h = h_a
+        if tension < -WRINKLE_TOL * s.gamma_LV:
+            raise ParameterError(
+                "theta_Y0", s.theta_Y0_deg, "a Young angle with Upsilon_SV - gamma_LV >= 0 "
+                "in the mesoscopic model", f"under the adsorption layer the substrate carries "
+                f"the tension Upsilon_SV - gamma_LV = {tension:.4g} (eq:meso-upsilon at h = "
+                "h_a): with a negative tension the dry substrate wrinkles on scales below h_a "
+                "and eq:thinfilm has no equilibrium (docs/meso.md, well-posedness); raise "
+                f"gamma_SL0 to >= {s.gamma_SL0 - tension:.4g} (--gamma-sl0), lower theta_Y0, "
+                "or use the neo-Hookean model")
+
+    def check_drop(self) -> None:
+        """Refuse a drop that is too flat for its adsorption layer: the solvers of a drop call
+        this (its liquid angle is measured above 10 h_a)."""
+        theta = math.radians(self.theta_Y_inf_deg)
+        geom = self.geom
+        r = geom.cap_half_width(self.volume_value, theta)
+        height = float(geom.cap_height(0.0, r, theta))
+        if self.h_a > height / H_RATIO:
+            raise ParameterError("h_a", self.h_a, f"h_a <= {height / H_RATIO:.3g}",
+                                 f"the drop's height at Young's angle is {height:.3g}: h_a must "
+                                 f"stay below 1/{H_RATIO:g} of it (lower h_a, raise theta_Y0 or "
+                                 "the volume)")
 
     @property
     def geom(self) -> Geometry:

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from softwet.meso.energy import BANDS, NFIELD, MesoEnergy
+from softwet.meso.initial import rigid_drop
 from softwet.meso.params import H_PIN, MesoParams, parameter_derivatives
 from softwet.meso.solver import Bordered
 
@@ -65,17 +66,15 @@ class MesoProblem:
 
     # -- states ---------------------------------------------------------------------------------
     def cap_state(self, theta_deg: float | None = None) -> np.ndarray:
-        """Circular cap on a flat prestretched substrate, edge at the pin node, Laplace pressure."""
+        """The drop of the rigid prestretched substrate (softwet.meso.initial.rigid_drop) at
+        Young's angle, h = H_PIN h_a at the pin node, with its Laplace pressure."""
         p = self.params
         th = math.radians(p.theta_Y_inf_deg if theta_deg is None else theta_deg)
         r = self.X[self.i_pin] if self.symmetric else abs(self.X[self.i_pin])
-        cap = p.geom.cap_height(self.X, r, th)
-        s = p.h_a / math.log(2.0)  # smooth corner, h = h_pin at the edge
         z = np.zeros(self.N + self.k)
         f = self.fields(z)
-        f[:, 0] = p.h_a + (H_PIN - 1) * s * np.logaddexp(0.0, cap / s)
+        f[:, 0], z[self.N] = rigid_drop(p, self.X, r, th)
         f[:, 2] = p.surface.du_inf * self.X
-        z[self.N] = p.geom.laplace_pressure(p.surface.gamma_LV, r, th)
         z[-1] = 1.0
         return z
 

@@ -99,15 +99,39 @@ def append_nc(path: Path, i: int, t: float, fields: dict[str, np.ndarray],
         nc["time"][i] = t  # last: the record counts once all its variables are in
 
 
-def read_records(path: Path, k: int) -> list[tuple[float, dict[str, np.ndarray],
-                                                    dict[str, float]]]:
-    with netCDF4.Dataset(path, "r") as nc:
-        if nc.dimensions["time"].size < k:
-            raise ParameterError("resume", os.fspath(path),
-                                 f"an output file with >= {k} snapshots (the checkpoint's)")
-        nc.set_auto_mask(False)
-        return [(float(nc["time"][i]), {f: np.asarray(nc[f][i, :]) for f in FIELDS},
-                 {s: nc[s][i].item() for s in SCALARS}) for i in range(k)]
+def read_records(path: Path, k: int, x: np.ndarray | None = None,
+                 rows: np.ndarray | None = None) -> list[tuple[float, dict[str, np.ndarray],
+                                                               dict[str, float]]]:
+    """The first ``k`` snapshots of a run's file. With the run's nodes ``x`` and the
+    checkpoint's scalar ``rows`` the file is validated against them first: a file of another
+    run, a damaged or truncated one is refused (ParameterError), never read as zeros."""
+    def refuse(why: str) -> ParameterError:
+        return ParameterError("out", os.fspath(path), "the output file of the run in the "
+                              "checkpoint", why + "; restore the file, or start the run anew "
+                              "(--overwrite)")
+    try:
+        with netCDF4.Dataset(path, "r") as nc:
+            nc.set_auto_mask(False)
+            if getattr(nc, "kind", None) != "meso_evolve" or any(
+                    v not in nc.variables for v in ("time", "x", *FIELDS, *SCALARS)):
+                raise refuse("it is not a run of softwet meso evolve")
+            if nc.dimensions["time"].size < k:
+                raise refuse(f"it holds {nc.dimensions['time'].size} snapshots, the checkpoint "
+                             f"{k}")
+            if x is not None and (nc["x"].size != x.size or not np.array_equal(nc["x"][:], x)):
+                raise refuse(f"its mesh has {nc['x'].size} nodes, the run's {x.size}")
+            recs = [(float(nc["time"][i]), {f: np.asarray(nc[f][i, :]) for f in FIELDS},
+                     {s: nc[s][i].item() for s in SCALARS}) for i in range(k)]
+    except (OSError, RuntimeError, KeyError, IndexError, ValueError) as err:
+        raise refuse(f"it cannot be read ({type(err).__name__}: {err})") from None
+    if rows is not None:
+        for i, (t, fields, sc) in enumerate(recs):
+            stored = [t, *(sc[s] for s in SCALARS)]
+            same = np.array_equal(np.asarray(stored, float), rows[i], equal_nan=True)
+            if not same or not all(np.all(np.isfinite(f)) for f in fields.values()):
+                raise refuse(f"snapshot {i} (t = {t:g}) differs from the checkpoint's "
+                             f"(t = {rows[i][0]:g})")
+    return recs
 
 
 def run_dataset(x: np.ndarray, records: list, steps: list[tuple[float, ...]],
@@ -155,12 +179,28 @@ def save_checkpoint(path: Path, st: State, seconds: float, next_index: int,
     atomic_write(path, write)
 
 
+CHECKPOINT_KEYS = ("integrator", "t", "y", "dt", "hist_t", "hist_y", "counters", "next_index",
+                   "rows", "steps", "config", "status", "stopped")
+
+
 def load_checkpoint(path: Path, config: dict[str, Any]) -> dict[str, Any]:
+    """The checkpoint's contents and integrator state; refuses a file that is not a checkpoint
+    of this softwet, is damaged, or belongs to a run with another configuration."""
     if not path.exists():
         raise ParameterError("resume", os.fspath(path), "an existing checkpoint file")
-    with np.load(path, allow_pickle=False) as z:
-        ck = {k: z[k] for k in z.files}
-    old, new = json.loads(str(ck["config"])), json.loads(json.dumps(config, sort_keys=True))
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            ck = {k: z[k] for k in z.files}
+        missing = [k for k in CHECKPOINT_KEYS if k not in ck and k != "integrator"]
+        if missing:
+            raise KeyError(", ".join(missing))
+        old = json.loads(str(ck["config"]))
+        counters = json.loads(str(ck["counters"]))
+    except Exception as err:  # noqa: BLE001 - any damage: BadZipFile, ValueError, KeyError, ...
+        raise ParameterError("checkpoint", os.fspath(path), "a checkpoint written by softwet "
+                             "meso evolve", f"it cannot be read: {type(err).__name__}: {err}"
+                             ) from None
+    new = json.loads(json.dumps(config, sort_keys=True))
     # settings that older checkpoints do not record take their default of that version
     old = {**OLDER_DEFAULTS, **old}
     diff = [k for k in sorted(old.keys() | new.keys()) if old.get(k) != new.get(k)]
@@ -173,7 +213,7 @@ def load_checkpoint(path: Path, config: dict[str, Any]) -> dict[str, Any]:
                              ", ".join(f"{k} = {show(old.get(k))!r}" for k in diff)
                              + f" as in the checkpoint {os.fspath(path)}",
                              "resume with the parameters of the interrupted run")
-    counters = {k: v for k, v in json.loads(str(ck["counters"])).items() if k not in ("t", "dt")}
+    counters = {k: v for k, v in counters.items() if k not in ("t", "dt")}
     history = [(float(t), y.copy()) for t, y in zip(ck["hist_t"], ck["hist_y"], strict=True)]
     ck["integrator"] = str(ck.get("integrator", "bdf2"))  # older checkpoints: BDF2 only
     cls = IDAState if ck["integrator"] == "ida" else BDF2State

@@ -85,9 +85,11 @@ class SurfaceEnergies:
             raise ParameterError("theta_Y0/gamma_SV0", (self.theta_Y0, self.gamma_SV0),
                                  "exactly one of theta_Y0 and gamma_SV0")
         if self.gamma_SV0_value <= 0:
+            need = -self.gamma_LV * math.cos(math.radians(self.theta_Y0_deg))
             raise ParameterError("theta_Y0", self.theta_Y0, "a Young angle with gamma_SV^0 > 0",
                                  f"gamma_SV^0 = gamma_SL^0 + gamma_LV cos theta_Y^0 = "
-                                 f"{self.gamma_SV0_value:.4g}")
+                                 f"{self.gamma_SV0_value:.4g}; this angle needs gamma_SL0 > "
+                                 f"{need:.4g} (e.g. --gamma-sl0 {max(2 * need, need + 0.1):.3g})")
         self.check_stretch(self.lam_inf, "lam_inf")
 
     # -- derived quantities -------------------------------------------------------------------
@@ -189,14 +191,16 @@ class SurfaceEnergies:
     def check_stretch(self, lam: Any, name: str = "lam") -> None:
         """Raise unless lam is thermodynamically admissible and gives partial wetting.
 
-        Admissible: lam > 1/2 (lam gamma(lam) convex; gamma > 0 then holds since g >= 0) and
+        Admissible: lam > 1/2 (lam gamma(lam) convex, d2/dlam2 = gamma^1 (2 - 1/lam); gamma > 0
+        then holds since g >= 0; with constant energies, gamma^1 = 0, any lam > 0) and
         |cos theta_Y(lam)| < 1 (partial wetting).
         """
         lam_arr = np.atleast_1d(np.asarray(lam, dtype=float))
-        bad = ~np.isfinite(lam_arr) | (lam_arr <= LAM_CONVEX_MIN)
+        lo = LAM_CONVEX_MIN if max(self.gamma_SL1, self.gamma_SV1) > 0 else 0.0
+        bad = ~np.isfinite(lam_arr) | (lam_arr <= lo)
         if bad.any():
-            raise ParameterError(name, float(lam_arr[bad][0]), f"stretches > {LAM_CONVEX_MIN}",
-                                 "lam*gamma(lam) must be convex")
+            raise ParameterError(name, float(lam_arr[bad][0]), f"stretches > {lo:g}",
+                                 "lam*gamma(lam) must be convex" if lo else "a positive stretch")
         c = self.cos_theta_Y(lam_arr)
         if np.any(np.abs(c) >= 1):
             i = int(np.argmax(np.abs(c)))
@@ -216,3 +220,21 @@ class SurfaceEnergies:
         while b < len(grid) - 1 and ok[b + 1]:
             b += 1
         return float(grid[a]), float(grid[b])
+
+
+def check_admissible(surface: SurfaceEnergies, theta_L_deg: float, lam: np.ndarray, where: str,
+                     history: list[float] | None = None) -> None:
+    """Refuse a computed state (InadmissibleError, naming what is wrong) unless its liquid angle
+    is in (0, 180) degrees and every stretch is admissible (check_stretch)."""
+    from softwet.errors import InadmissibleError
+
+    problems = []
+    if not (math.isfinite(theta_L_deg) and 0 < theta_L_deg < 180):
+        problems.append(f"theta_L = {theta_L_deg:.6g} deg is outside (0, 180)")
+    try:
+        surface.check_stretch(lam, "stretch")
+    except ParameterError as err:
+        problems.append(str(err))
+    if problems:
+        raise InadmissibleError(f"the solution at {where} is not admissible: "
+                                + "; ".join(problems), history)

@@ -119,8 +119,8 @@ def _write_checks(out_dir: Path, results: dict[str, dict[str, Any]], sweep: dict
 
 
 def reproduce(figures: Sequence[str], out_dir: str | Path, *, quick: bool = False, workers: int = 2,
-              scheduler: Any = None, resume: bool = False, progress: bool = True
-              ) -> dict[str, dict[str, Any]]:
+              scheduler: Any = None, resume: bool = False, progress: bool = True,
+              security: Any = None) -> dict[str, dict[str, Any]]:
     """Compute and draw ``figures``; returns {figure: {status, quick, checks, timing, ...}}.
 
     Figures go to out_dir/<name>.png/.pdf/.nc, the cases to out_dir/sweep (``resume`` runs only
@@ -139,6 +139,7 @@ def reproduce(figures: Sequence[str], out_dir: str | Path, *, quick: bool = Fals
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     report = run_sweep(cases, out / SWEEP, workers=workers, scheduler=scheduler, resume=resume,
+                       security=security,
                        progress=progress, desc="reproduce " + " ".join(names))
     seconds = _all_seconds(report, out / SWEEP)
     results: dict[str, dict[str, Any]] = {}

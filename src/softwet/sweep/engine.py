@@ -9,12 +9,15 @@ atomically by the parent after each completion) says what is done, failed or pen
 
 from __future__ import annotations
 
+import ctypes
 import importlib
 import json
 import multiprocessing
 import os
 import re
+import signal
 import sys
+import threading
 import time
 import traceback
 import uuid
@@ -33,11 +36,15 @@ from tqdm import tqdm
 from softwet.errors import ParameterError
 from softwet.io.files import write_json
 from softwet.io.netcdf import read_netcdf, write_netcdf
+from softwet.signals import sigterm_as_interrupt
 
 NAME = re.compile(r"[A-Za-z0-9_.-]+")
 TASK = re.compile(r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)*:[A-Za-z_]\w*")
 CASES = "cases"
 INDEX = "index.json"
+#: the modules whose public functions a case may name as its task; any other module must be
+#: allowed explicitly (``allow_modules``, ``--allow-module``): a case file is data, not code
+TASK_MODULES = ("softwet.sweep.tasks", "softwet.reproduce.tasks", "softwet.compare")
 
 
 @dataclass(frozen=True)
@@ -136,12 +143,27 @@ def describe(err: BaseException) -> str:
     return msg
 
 
-def resolve(task: str) -> Callable[..., xr.Dataset]:
+def check_task(task: str, allow_modules: Sequence[str] = ()) -> None:
+    """Refuse a task outside TASK_MODULES and ``allow_modules`` before anything is imported."""
     module, _, name = task.partition(":")
-    return getattr(importlib.import_module(module), name)
+    allowed = (*TASK_MODULES, *allow_modules)
+    if not TASK.fullmatch(task) or module not in allowed or name.startswith("_"):
+        raise ParameterError("task", task, "a public function of " + ", ".join(allowed),
+                             "a case names its task as 'module:function'; other modules must "
+                             "be allowed explicitly (allow_modules, --allow-module)")
 
 
-def run_case(case: Case, out_dir: str) -> dict[str, Any]:
+def resolve(task: str, allow_modules: Sequence[str] = ()) -> Callable[..., xr.Dataset]:
+    """The task's function (checked by check_task first)."""
+    check_task(task, allow_modules)
+    module, _, name = task.partition(":")
+    fun = getattr(importlib.import_module(module), name, None)
+    if not callable(fun):
+        raise ParameterError("task", task, f"a function of {module}", "there is none of that name")
+    return fun
+
+
+def run_case(case: Case, out_dir: str, allow_modules: Sequence[str] = ()) -> dict[str, Any]:
     """Import and call the task, write out_dir/cases/<name>.nc atomically; runs in the worker.
 
     The result carries attrs 'case_name', 'case_task', 'case_kwargs' (JSON) and 'case_seconds'
@@ -151,7 +173,7 @@ def run_case(case: Case, out_dir: str) -> dict[str, Any]:
     """
     t0 = time.perf_counter()
     try:
-        ds = resolve(case.task)(**case.kwargs)
+        ds = resolve(case.task, allow_modules)(**case.kwargs)
         if not isinstance(ds, xr.Dataset):
             raise TypeError(f"task {case.task} returned {type(ds).__name__}, not an xarray.Dataset")
         seconds = time.perf_counter() - t0
@@ -212,10 +234,21 @@ class _Tracker:
     def __init__(self, out: Path, index: dict, report: SweepReport, bar: tqdm) -> None:
         self.out, self.index, self.report, self.bar = out, index, report, bar
         self.running = 0
+        self.started: set[str] = set()
 
     def show(self) -> None:
         self.bar.set_postfix({"done": len(self.report.done), "running": self.running,
                               "failed": len(self.report.failed)}, refresh=True)
+
+    def start(self, case: Case) -> None:
+        self.started.add(case.name)
+
+    def interrupted(self) -> None:
+        """Mark the cases that were running when the sweep was interrupted."""
+        for name in self.started:
+            if self.index[name]["status"] == "pending":
+                self.index[name].update(status="interrupted", error="the sweep was interrupted")
+        write_json(self.index, self.out / INDEX)
 
     def finish(self, res: dict[str, Any]) -> None:
         name = res["name"]
@@ -238,25 +271,43 @@ def _entry(case: Case, status: str, seconds: float | None = None) -> dict[str, A
 
 def run_sweep(cases: Sequence[Case], out_dir: str | Path, *, workers: int = 2,
               scheduler: str | Any | None = None, resume: bool = False, progress: bool = True,
-              desc: str = "sweep") -> SweepReport:
+              desc: str = "sweep", allow_modules: Sequence[str] = (),
+              security: Any = None) -> SweepReport:
     """Run ``cases``, each result stored as it finishes; returns the report (also on failures).
 
     ``scheduler=None`` uses a local spawn process pool of ``workers`` (``workers=1`` runs in
     this process); a "tcp://host:port" address or a ``distributed.Client`` sends the cases to
-    a Dask cluster. ``resume=True`` skips the cases whose result exists (failed ones are
+    a Dask cluster (which must be trusted: it exchanges pickles; ``security`` is a
+    ``distributed.Security`` or the path of a Dask configuration file with its TLS settings,
+    see ``load_security``). ``resume=True`` skips the cases whose result exists (failed ones are
     retried); without it existing results of the same names are an error, never overwritten.
+    Tasks must be functions of TASK_MODULES or of ``allow_modules`` (checked before anything is
+    imported). SIGTERM (and Ctrl-C) stop the sweep cleanly: the workers are ended, the index
+    says which cases were interrupted, and ``resume=True`` runs them again.
     """
     t0 = time.perf_counter()
     cases = list(cases)
+    for c in cases:
+        check_task(c.task, allow_modules)
+    own = connect(scheduler, security) if isinstance(scheduler, str) else None
+    try:
+        return _sweep(cases, Path(out_dir), workers, own or scheduler, resume, progress, desc,
+                      tuple(allow_modules), t0)
+    finally:
+        if own is not None:
+            own.close()
+
+
+def _sweep(cases: list[Case], out: Path, workers: int, scheduler: Any, resume: bool,
+           progress: bool, desc: str, allowed: tuple[str, ...], t0: float) -> SweepReport:
     names = [c.name for c in cases]
     if dup := sorted({n for n in names if names.count(n) > 1}):
         raise ParameterError("cases", dup, "unique case names")
     if not isinstance(workers, int) or workers < 1:
         raise ParameterError("workers", workers, "an integer >= 1")
-    if scheduler is not None and not isinstance(scheduler, str) and not hasattr(scheduler, "submit"):
+    if scheduler is not None and not hasattr(scheduler, "submit"):
         raise ParameterError("scheduler", scheduler, 'None, an address "tcp://host:port" or a '
                                                      "distributed.Client")
-    out = Path(out_dir)
     existing = [c for c in cases if case_path(out, c.name).exists()]
     if existing and not resume:
         shown = ", ".join(c.name for c in existing[:5]) + (", ..." if len(existing) > 5 else "")
@@ -283,12 +334,16 @@ def run_sweep(cases: Sequence[Case], out_dir: str | Path, *, workers: int = 2,
                dynamic_ncols=True)
     tracker = _Tracker(out, index, report, bar)
     try:
-        if todo and scheduler is not None:
-            _run_dask(todo, str(out), scheduler, tracker)
-        elif todo and workers == 1:
-            _run_inline(todo, str(out), tracker)
-        elif todo:
-            _run_pool(todo, str(out), workers, tracker)
+        with sigterm_as_interrupt():
+            if todo and scheduler is not None:
+                _run_dask(todo, str(out), scheduler, tracker, allowed)
+            elif todo and workers == 1:
+                _run_inline(todo, str(out), tracker, allowed)
+            elif todo:
+                _run_pool(todo, str(out), workers, tracker, allowed)
+    except KeyboardInterrupt:
+        tracker.interrupted()
+        raise
     finally:
         bar.close()
     order = {n: i for i, n in enumerate(names)}
@@ -298,26 +353,64 @@ def run_sweep(cases: Sequence[Case], out_dir: str | Path, *, workers: int = 2,
     return report
 
 
-def _run_inline(todo: list[Case], out: str, tracker: _Tracker) -> None:
+def _run_inline(todo: list[Case], out: str, tracker: _Tracker,
+                allowed: tuple[str, ...]) -> None:
     """In this process: for debugging and small sweeps; same files as a pool."""
     tracker.running = 1
     tracker.show()
     for i, case in enumerate(todo):
+        tracker.start(case)
         tracker.running = 1 if i + 1 < len(todo) else 0
-        tracker.finish(run_case(case, out))
+        tracker.finish(run_case(case, out, allowed))
 
 
-def _run_pool(todo: list[Case], out: str, workers: int, tracker: _Tracker) -> None:
+def _watch_parent(parent: int) -> None:
+    """In a worker: die with the parent. On Linux the kernel sends SIGKILL when the parent dies
+    (PR_SET_PDEATHSIG); elsewhere, and as a fallback, a thread polls the parent's pid."""
+    if sys.platform.startswith("linux"):
+        try:
+            ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+        except OSError:
+            pass
+    if os.getppid() != parent:  # the parent died before the watch was set
+        os._exit(1)
+
+    def poll() -> None:
+        while True:
+            time.sleep(1.0)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=poll, daemon=True, name="softwet-parent-watch").start()
+
+
+def _end_pool(pool: ProcessPoolExecutor) -> None:
+    """Stop a pool now: cancel what waits, end the workers (their cases stay pending)."""
+    processes = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in processes:
+        if p.is_alive():
+            p.terminate()
+    for p in processes:
+        p.join(timeout=5)
+        if p.is_alive():
+            p.kill()
+
+
+def _run_pool(todo: list[Case], out: str, workers: int, tracker: _Tracker,
+              allowed: tuple[str, ...]) -> None:
     """A spawn process pool (NGSolve and forked BLAS threads do not mix).
 
     At most ``workers`` cases are submitted at a time, so the ones in flight are the ones
-    running: if a worker process dies, only they are failed and the pool is replaced.
+    running: if a worker process dies, only they are failed and the pool is replaced. The
+    workers die with this process (_watch_parent), and an interrupt ends them (_end_pool).
     """
     queue = deque(todo)
     n = min(workers, len(todo))
 
     def new_pool() -> ProcessPoolExecutor:
-        return ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"))
+        return ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"),
+                                   initializer=_watch_parent, initargs=(os.getpid(),))
 
     pool = new_pool()
     running: dict[Future, Case] = {}
@@ -325,7 +418,8 @@ def _run_pool(todo: list[Case], out: str, workers: int, tracker: _Tracker) -> No
         while queue or running:
             while queue and len(running) < n:
                 case = queue.popleft()
-                running[pool.submit(run_case, case, out)] = case
+                tracker.start(case)
+                running[pool.submit(run_case, case, out, allowed)] = case
             tracker.running = len(running)
             tracker.show()
             finished, _ = wait(running, return_when=FIRST_COMPLETED)
@@ -347,33 +441,85 @@ def _run_pool(todo: list[Case], out: str, workers: int, tracker: _Tracker) -> No
                     tracker.finish(_failure(case, "BrokenProcessPool: a worker process died "
                                                   "running this case or one beside it"))
                 running.clear()
-                pool.shutdown(wait=False, cancel_futures=True)
+                _end_pool(pool)
                 pool = new_pool()
-    finally:
+    except BaseException:
+        _end_pool(pool)
+        raise
+    else:
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _run_dask(todo: list[Case], out: str, scheduler: str | Any, tracker: _Tracker) -> None:
+def load_security(security: Any) -> Any:
+    """A ``distributed.Security``: as given, or from a Dask configuration file (YAML, the format
+    of ~/.config/dask/*.yaml) with the TLS settings under ``distributed.comm.tls`` (``ca-file``,
+    ``client.cert``, ``client.key``, ...) and ``distributed.comm.require-encryption``."""
+    import dask
+    import distributed
+    import yaml
+
+    if security is None or isinstance(security, distributed.Security):
+        return security
+    path = Path(security)
+    try:
+        config = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as err:
+        raise ParameterError("scheduler_security", os.fspath(path),
+                             "a readable Dask configuration file (YAML)", str(err)) from None
+    if not isinstance(config, dict):
+        raise ParameterError("scheduler_security", os.fspath(path),
+                             "a Dask configuration file (a YAML mapping)")
+
+    def dotted(d: dict, prefix: str = "") -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for k, v in d.items():
+            out |= dotted(v, f"{prefix}{k}.") if isinstance(v, dict) else {prefix + k: v}
+        return out
+
+    with dask.config.set(dotted(config)):
+        return distributed.Security()
+
+
+#: seconds to wait for a Dask scheduler to answer
+CONNECT_TIMEOUT = 10.0
+
+
+def connect(scheduler: str, security: Any = None) -> Any:
+    """A ``distributed.Client`` of the scheduler at ``scheduler``, or a ParameterError at once
+    when it cannot be reached (no half-made client left behind to hang on exit)."""
+    import distributed
+
+    try:
+        return distributed.Client(scheduler, set_as_default=False, timeout=CONNECT_TIMEOUT,
+                                  security=load_security(security))
+    except (OSError, TimeoutError, ValueError, TypeError) as err:
+        raise ParameterError("scheduler", scheduler, "the address of a running, trusted Dask "
+                             "scheduler, e.g. tcp://host:8786",
+                             f"{type(err).__name__}: {err}") from None
+
+
+def _run_dask(todo: list[Case], out: str, client: Any, tracker: _Tracker,
+              allowed: tuple[str, ...]) -> None:
     """On a Dask cluster; ``out`` must be a directory the workers share with this process."""
     import distributed
 
-    own = isinstance(scheduler, str)
-    client = distributed.Client(scheduler, set_as_default=False) if own else scheduler
+    tag = uuid.uuid4().hex[:8]
+    futures = {client.submit(run_case, case, out, allowed, pure=False,
+                             key=f"softwet-sweep-{case.name}-{tag}"): case for case in todo}
+    for case in todo:
+        tracker.start(case)
+    left = len(futures)
+
+    def busy() -> int:
+        try:
+            threads = sum(client.nthreads().values())
+        except Exception:  # noqa: BLE001 - only for the progress display
+            threads = left
+        return min(left, threads)
+
+    tracker.running = busy()
+    tracker.show()
     try:
-        tag = uuid.uuid4().hex[:8]
-        futures = {client.submit(run_case, case, out, pure=False,
-                                 key=f"softwet-sweep-{case.name}-{tag}"): case for case in todo}
-        left = len(futures)
-
-        def busy() -> int:
-            try:
-                threads = sum(client.nthreads().values())
-            except Exception:  # noqa: BLE001 - only for the progress display
-                threads = left
-            return min(left, threads)
-
-        tracker.running = busy()
-        tracker.show()
         # the client's own loop: an address makes a client that is not the default one
         for fut in distributed.as_completed(list(futures), loop=client.loop):
             case = futures[fut]
@@ -385,6 +531,6 @@ def _run_dask(todo: list[Case], out: str, scheduler: str | Any, tracker: _Tracke
             left -= 1
             tracker.running = busy()
             tracker.finish(res)
-    finally:
-        if own:
-            client.close()
+    except BaseException:
+        client.cancel(list(futures))
+        raise
