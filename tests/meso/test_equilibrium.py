@@ -125,3 +125,24 @@ def test_bad_input_names_parameter():
                      ({"gamma_SV1": 30.0, "lam_inf": 2.0}, "lam_inf")]:
         with pytest.raises(ParameterError, match=name):
             equilibrium(**kw)
+
+
+@pytest.mark.parametrize("theta_Y0", [2.0, 60.0, 85.0])
+def test_the_whole_range_of_young_angles_converges(theta_Y0):
+    """theta_Y^0 from 2 to 85 deg at every softness from 1e-3 to 1e2 (well posed: gamma_SL^0 =
+    gamma_LV, docs/meso.md): the rigid end at Young's angle, theta_L falling with softness."""
+    theta = []
+    for ell in (1e-3, 0.1, 1.0, 100.0):
+        res = equilibrium(theta_Y0=theta_Y0, gamma_SL0=1.0, ell_ec=ell)
+        assert res.converged and 0 < res.theta_L_deg < 90
+        theta.append(res.theta_L_deg)
+    assert abs(theta[0] - theta_Y0) < 0.1
+    assert all(np.diff(theta) < 0)
+
+
+def test_an_ill_posed_angle_is_refused_with_the_remedy():
+    """Upsilon_SV - gamma_LV < 0: the dry substrate under the adsorption layer would wrinkle."""
+    with pytest.raises(ParameterError, match=r"gamma_SL0 to >= 0\.5"):
+        equilibrium(theta_Y0=60.0)
+    with pytest.raises(ParameterError, match="neo-Hookean"):
+        equilibrium(theta_Y0=88.0, gamma_SL0=1.0)

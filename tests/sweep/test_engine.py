@@ -180,7 +180,7 @@ def test_refusals(tmp_path: Path) -> None:
 def test_failed_cases_are_retried_on_resume(tmp_path: Path) -> None:
     bad = Case("x", "softwet.sweep.tasks:no_such_task", {})
     report = run_sweep([bad, *sleeps(1, 0.0)], tmp_path, workers=1, progress=False)
-    assert "AttributeError" in report.failed["x"] and report.done == ["s0"]
+    assert "none of that name" in report.failed["x"] and report.done == ["s0"]
     report = run_sweep([bad, *sleeps(1, 0.0)], tmp_path, workers=1, progress=False, resume=True)
     assert list(report.failed) == ["x"] and report.skipped == ["s0"]
     check_index(tmp_path, report)

@@ -127,7 +127,7 @@ class MesoParams:
     def __post_init__(self) -> None:
         check(self)
         theta = self.surface.theta_Y_inf_deg
-        if not THETA_MIN <= theta <= THETA_MAX:
+        if not THETA_MIN - 1e-9 <= theta <= THETA_MAX + 1e-9:
             given = self.surface.theta_Y0
             raise ParameterError("theta_Y0", given if given is not None else
                                  self.surface.theta_Y0_deg, "a Young angle theta_Y "
