@@ -196,3 +196,25 @@ def test_without_prestretch_the_shuttleworth_effect_is_weak(prestretched):
         pre = prestretched[ratio]
         assert abs(flat.lam_SL - flat.lam_SV) < 0.25 * abs(pre.lam_SL - pre.lam_SV)
         assert np.max(np.abs(flat.profiles["u_rel"])) < 0.5 * np.max(np.abs(pre.profiles["u_rel"]))
+
+
+@pytest.mark.parametrize("theta_Y0", [110.0, 150.0])
+def test_hydrophobic_angles_with_an_admissible_gamma_SL0(theta_Y0):
+    """Water on PDMS is hydrophobic: with gamma_SL^0 = 1.5 gamma_LV (gamma_SV^0 > 0) the model
+    converges at 110 and 150 deg, a few degrees below Young's angle at ell_ec = 0.1, with
+    Neumann's balance at the tip."""
+    res = _run(8, ell_ec=0.1, theta_Y0=theta_Y0, gamma_SL0=1.5)
+    assert theta_Y0 - 5.0 < res.theta_L_deg < theta_Y0
+    assert res.neumann_residual < 0.01 and abs(res.mu_SL - res.mu_SV) < 1e-9
+    with pytest.raises(ParameterError, match="gamma_SL0 > 0.342"):
+        MacroParams().with_(theta_Y0=110.0)
+
+
+def test_constant_surface_energies_limit_the_depth_with_a_warning():
+    """gamma^1 = 0: the finite-strain contact line is singular; the refinement stops at the last
+    level that converged and says why, instead of a generic Newton failure."""
+    with pytest.warns(RuntimeWarning, match="singular"):
+        res = equilibrium(gamma_SL1=0.0, gamma_SV1=0.0, prescribed_angle=30.0,
+                          refine_opts=RefineOptions(levels=8, ell_resolution=0))
+    assert res.theta_L_deg == pytest.approx(30.0) and 0 < len(res.levels) - 1 < 8
+    assert "singular" in res.to_xarray().attrs["warnings"]

@@ -74,3 +74,28 @@ def test_follow_detects_fold_and_turns_back():
     assert t_end < 0 and z_end < -1
     for t, z in seen:
         assert abs(z * z + t - 1) < 1e-10
+
+
+def test_a_steep_drop_follows_the_whole_softness_range():
+    """claims the issue's item 16: theta_Y^0 = 85 deg (well posed with gamma_SL^0 = gamma_LV)
+    from ell_ec = 1e-3 to 1e2 without a stop, from Young's angle down."""
+    ds = branch(param="ell_ec", start=1e-3, stop=100.0, min_points=20, theta_Y0=85.0,
+                gamma_SL0=1.0)
+    assert ds.attrs["stopped"] == "" and ds.sizes["point"] >= 20
+    theta = ds["theta_L_deg"].values
+    assert abs(theta[0] - 85.0) < 0.1 and theta[-1] < 60.0
+    assert np.all(np.diff(theta) < 1e-6)
+
+
+def test_a_branch_ends_where_the_states_become_inadmissible():
+    """gamma_SV^1 growing at lam_inf = 1.3: the wet side, stretched beyond lam_inf, becomes
+    completely wet (|cos theta_Y(lam)| >= 1) near gamma_SV^1 = 1.2, and the branch stops there
+    by name instead of running into meaningless states."""
+    from softwet.physics import SurfaceEnergies
+
+    ds = branch(param="gamma_SV1", start=0.3, stop=2.0, lam_inf=1.3, min_points=10)
+    assert "edge of the admissible states" in ds.attrs["stopped"]
+    assert 1.0 < ds["gamma_SV1"].values[-1] < 1.3
+    for g1, lam in zip(ds["gamma_SV1"].values, ds["lam_max"].values, strict=True):
+        s = SurfaceEnergies(gamma_SV1=g1, lam_inf=1.3)
+        assert abs(s.cos_theta_Y(lam)) < 1  # every point returned is admissible

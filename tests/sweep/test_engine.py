@@ -202,3 +202,22 @@ def test_bad_case(task: str, kwargs: dict) -> None:
 def test_duplicate_names(tmp_path: Path) -> None:
     with pytest.raises(ParameterError, match="unique"):
         run_sweep([*sleeps(1, 0.0), *sleeps(1, 0.0)], tmp_path, workers=1, progress=False)
+
+
+def test_scheduler_security_comes_from_a_dask_configuration_file(tmp_path: Path) -> None:
+    """--scheduler-security: Dask's own TLS settings (distributed.comm.tls.*), not ours."""
+    from softwet.errors import ParameterError
+    from softwet.sweep.engine import load_security
+
+    cfg = tmp_path / "tls.yaml"
+    cfg.write_text("distributed:\n  comm:\n    require-encryption: true\n    tls:\n"
+                   "      ca-file: /etc/ca.pem\n      client:\n        cert: /etc/c.pem\n"
+                   "        key: /etc/k.pem\n")
+    sec = load_security(cfg)
+    assert sec.require_encryption and sec.tls_ca_file == "/etc/ca.pem"
+    assert (sec.tls_client_cert, sec.tls_client_key) == ("/etc/c.pem", "/etc/k.pem")
+    (tmp_path / "bad.yaml").write_text("- a list\n")
+    with pytest.raises(ParameterError, match="scheduler_security"):
+        load_security(tmp_path / "bad.yaml")
+    with pytest.raises(ParameterError, match="scheduler_security"):
+        load_security(tmp_path / "missing.yaml")
