@@ -207,7 +207,7 @@ def test_duplicate_names(tmp_path: Path) -> None:
 def test_scheduler_security_comes_from_a_dask_configuration_file(tmp_path: Path) -> None:
     """--scheduler-security: Dask's own TLS settings (distributed.comm.tls.*), not ours."""
     from softwet.errors import ParameterError
-    from softwet.sweep.engine import load_security
+    from softwet.sweep.cluster import load_security
 
     cfg = tmp_path / "tls.yaml"
     cfg.write_text("distributed:\n  comm:\n    require-encryption: true\n    tls:\n"

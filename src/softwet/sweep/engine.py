@@ -9,23 +9,15 @@ atomically by the parent after each completion) says what is done, failed or pen
 
 from __future__ import annotations
 
-import ctypes
 import importlib
 import json
-import multiprocessing
 import os
 import re
-import signal
 import sys
-import threading
 import time
 import traceback
-import uuid
 import warnings
-from collections import deque
 from collections.abc import Callable, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -189,7 +181,7 @@ def run_case(case: Case, out_dir: str, allow_modules: Sequence[str] = ()) -> dic
     return {"name": case.name, "seconds": seconds, "status": "done", "error": None}
 
 
-def _failure(case: Case, error: str) -> dict[str, Any]:
+def failure(case: Case, error: str) -> dict[str, Any]:
     return {"name": case.name, "seconds": None, "status": "failed", "error": error}
 
 
@@ -228,7 +220,7 @@ def _stored(case: Case, path: Path) -> dict[str, Any] | None:
     return attrs
 
 
-class _Tracker:
+class Tracker:
     """Index file, report and progress bar, updated in the parent as cases finish."""
 
     def __init__(self, out: Path, index: dict, report: SweepReport, bar: tqdm) -> None:
@@ -289,6 +281,8 @@ def run_sweep(cases: Sequence[Case], out_dir: str | Path, *, workers: int = 2,
     cases = list(cases)
     for c in cases:
         check_task(c.task, allow_modules)
+    from softwet.sweep.cluster import connect
+
     own = connect(scheduler, security) if isinstance(scheduler, str) else None
     try:
         return _sweep(cases, Path(out_dir), workers, own or scheduler, resume, progress, desc,
@@ -332,15 +326,17 @@ def _sweep(cases: list[Case], out: Path, workers: int, scheduler: Any, resume: b
     write_json(index, out / INDEX)
     bar = tqdm(total=len(todo), desc=desc, unit="case", file=sys.stderr, disable=not progress,
                dynamic_ncols=True)
-    tracker = _Tracker(out, index, report, bar)
+    tracker = Tracker(out, index, report, bar)
+    from softwet.sweep import cluster, pool
+
     try:
         with sigterm_as_interrupt():
             if todo and scheduler is not None:
-                _run_dask(todo, str(out), scheduler, tracker, allowed)
+                cluster.run_dask(todo, str(out), scheduler, tracker, allowed)
             elif todo and workers == 1:
-                _run_inline(todo, str(out), tracker, allowed)
+                pool.run_inline(todo, str(out), tracker, allowed)
             elif todo:
-                _run_pool(todo, str(out), workers, tracker, allowed)
+                pool.run_pool(todo, str(out), workers, tracker, allowed)
     except KeyboardInterrupt:
         tracker.interrupted()
         raise
@@ -351,186 +347,3 @@ def _sweep(cases: list[Case], out: Path, workers: int, scheduler: Any, resume: b
     report.failed = dict(sorted(report.failed.items(), key=lambda kv: order[kv[0]]))
     report.seconds = time.perf_counter() - t0
     return report
-
-
-def _run_inline(todo: list[Case], out: str, tracker: _Tracker,
-                allowed: tuple[str, ...]) -> None:
-    """In this process: for debugging and small sweeps; same files as a pool."""
-    tracker.running = 1
-    tracker.show()
-    for i, case in enumerate(todo):
-        tracker.start(case)
-        tracker.running = 1 if i + 1 < len(todo) else 0
-        tracker.finish(run_case(case, out, allowed))
-
-
-def _watch_parent(parent: int) -> None:
-    """In a worker: die with the parent. On Linux the kernel sends SIGKILL when the parent dies
-    (PR_SET_PDEATHSIG); elsewhere, and as a fallback, a thread polls the parent's pid."""
-    if sys.platform.startswith("linux"):
-        try:
-            ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-        except OSError:
-            pass
-    if os.getppid() != parent:  # the parent died before the watch was set
-        os._exit(1)
-
-    def poll() -> None:
-        while True:
-            time.sleep(1.0)
-            if os.getppid() != parent:
-                os._exit(1)
-
-    threading.Thread(target=poll, daemon=True, name="softwet-parent-watch").start()
-
-
-def _end_pool(pool: ProcessPoolExecutor) -> None:
-    """Stop a pool now: cancel what waits, end the workers (their cases stay pending)."""
-    processes = list(getattr(pool, "_processes", {}).values())
-    pool.shutdown(wait=False, cancel_futures=True)
-    for p in processes:
-        if p.is_alive():
-            p.terminate()
-    for p in processes:
-        p.join(timeout=5)
-        if p.is_alive():
-            p.kill()
-
-
-def _run_pool(todo: list[Case], out: str, workers: int, tracker: _Tracker,
-              allowed: tuple[str, ...]) -> None:
-    """A spawn process pool (NGSolve and forked BLAS threads do not mix).
-
-    At most ``workers`` cases are submitted at a time, so the ones in flight are the ones
-    running: if a worker process dies, only they are failed and the pool is replaced. The
-    workers die with this process (_watch_parent), and an interrupt ends them (_end_pool).
-    """
-    queue = deque(todo)
-    n = min(workers, len(todo))
-
-    def new_pool() -> ProcessPoolExecutor:
-        return ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=_watch_parent, initargs=(os.getpid(),))
-
-    pool = new_pool()
-    running: dict[Future, Case] = {}
-    try:
-        while queue or running:
-            while queue and len(running) < n:
-                case = queue.popleft()
-                tracker.start(case)
-                running[pool.submit(run_case, case, out, allowed)] = case
-            tracker.running = len(running)
-            tracker.show()
-            finished, _ = wait(running, return_when=FIRST_COMPLETED)
-            broken = False
-            for fut in finished:
-                case = running.pop(fut)
-                try:
-                    res = fut.result()
-                except BrokenProcessPool as err:
-                    broken = True
-                    res = _failure(case, f"{describe(err)}: a worker process died running this "
-                                         "case or one beside it")
-                except Exception as err:  # noqa: BLE001 - e.g. an unpicklable result
-                    res = _failure(case, describe(err))
-                tracker.running = len(running)
-                tracker.finish(res)
-            if broken:
-                for case in running.values():
-                    tracker.finish(_failure(case, "BrokenProcessPool: a worker process died "
-                                                  "running this case or one beside it"))
-                running.clear()
-                _end_pool(pool)
-                pool = new_pool()
-    except BaseException:
-        _end_pool(pool)
-        raise
-    else:
-        pool.shutdown(wait=True, cancel_futures=True)
-
-
-def load_security(security: Any) -> Any:
-    """A ``distributed.Security``: as given, or from a Dask configuration file (YAML, the format
-    of ~/.config/dask/*.yaml) with the TLS settings under ``distributed.comm.tls`` (``ca-file``,
-    ``client.cert``, ``client.key``, ...) and ``distributed.comm.require-encryption``."""
-    import dask
-    import distributed
-    import yaml
-
-    if security is None or isinstance(security, distributed.Security):
-        return security
-    path = Path(security)
-    try:
-        config = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as err:
-        raise ParameterError("scheduler_security", os.fspath(path),
-                             "a readable Dask configuration file (YAML)", str(err)) from None
-    if not isinstance(config, dict):
-        raise ParameterError("scheduler_security", os.fspath(path),
-                             "a Dask configuration file (a YAML mapping)")
-
-    def dotted(d: dict, prefix: str = "") -> dict[str, Any]:
-        out: dict[str, Any] = {}
-        for k, v in d.items():
-            out |= dotted(v, f"{prefix}{k}.") if isinstance(v, dict) else {prefix + k: v}
-        return out
-
-    with dask.config.set(dotted(config)):
-        return distributed.Security()
-
-
-#: seconds to wait for a Dask scheduler to answer
-CONNECT_TIMEOUT = 10.0
-
-
-def connect(scheduler: str, security: Any = None) -> Any:
-    """A ``distributed.Client`` of the scheduler at ``scheduler``, or a ParameterError at once
-    when it cannot be reached (no half-made client left behind to hang on exit)."""
-    import distributed
-
-    try:
-        return distributed.Client(scheduler, set_as_default=False, timeout=CONNECT_TIMEOUT,
-                                  security=load_security(security))
-    except (OSError, TimeoutError, ValueError, TypeError) as err:
-        raise ParameterError("scheduler", scheduler, "the address of a running, trusted Dask "
-                             "scheduler, e.g. tcp://host:8786",
-                             f"{type(err).__name__}: {err}") from None
-
-
-def _run_dask(todo: list[Case], out: str, client: Any, tracker: _Tracker,
-              allowed: tuple[str, ...]) -> None:
-    """On a Dask cluster; ``out`` must be a directory the workers share with this process."""
-    import distributed
-
-    tag = uuid.uuid4().hex[:8]
-    futures = {client.submit(run_case, case, out, allowed, pure=False,
-                             key=f"softwet-sweep-{case.name}-{tag}"): case for case in todo}
-    for case in todo:
-        tracker.start(case)
-    left = len(futures)
-
-    def busy() -> int:
-        try:
-            threads = sum(client.nthreads().values())
-        except Exception:  # noqa: BLE001 - only for the progress display
-            threads = left
-        return min(left, threads)
-
-    tracker.running = busy()
-    tracker.show()
-    try:
-        # the client's own loop: an address makes a client that is not the default one
-        for fut in distributed.as_completed(list(futures), loop=client.loop):
-            case = futures[fut]
-            try:
-                res = fut.result()
-            except Exception as err:  # noqa: BLE001 - e.g. KilledWorker, cancelled
-                res = _failure(case, describe(err))
-            fut.release()
-            left -= 1
-            tracker.running = busy()
-            tracker.finish(res)
-    except BaseException:
-        client.cancel(list(futures))
-        raise
