@@ -39,6 +39,7 @@ class NewtonStats:
     residuals: list[float] = field(default_factory=list)
     backtracks: int = 0
     linear_solves: int = 0
+    jacobians: int = 0          # factorised Jacobians (fewer than iterations where reused)
     seconds: float = 0.0
     converged: bool = False
 
@@ -47,11 +48,13 @@ class NewtonStats:
         self.residuals += other.residuals
         self.backtracks += other.backtracks
         self.linear_solves += other.linear_solves
+        self.jacobians += other.jacobians
         self.seconds += other.seconds
         self.converged = other.converged
 
     def as_dict(self) -> dict:
         return {"iterations": self.iterations, "backtracks": self.backtracks,
-                "linear_solves": self.linear_solves, "seconds": self.seconds,
+                "linear_solves": self.linear_solves, "jacobians": self.jacobians,
+                "seconds": self.seconds,
                 "converged": self.converged,
                 "final_residual": self.residuals[-1] if self.residuals else float("nan")}

@@ -125,7 +125,8 @@ def test_chain_warm_starts_and_softening_lowers_the_angle():
     ch = chain(ell_ec_values=[0.05, 0.1, 0.2], refine_opts=RefineOptions(levels=3, ell_resolution=0))
     th = [p.theta_L_deg for p in ch.points]
     assert th[0] > th[1] > th[2]
-    assert all(p.levels[-1].newton_iterations <= 5 for p in ch.points[1:])
+    cold = sum(st.newton_iterations for st in ch.points[0].levels)   # all levels from flat
+    assert all(p.levels[-1].newton_iterations < cold / 2 for p in ch.points[1:])
     ds = ch.to_xarray()
     assert ds.sizes["point"] == 3 and np.allclose(ds["theta_L_deg"], th)
 

@@ -11,7 +11,7 @@ import math
 import time
 import warnings
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import ngsolve as ng
@@ -22,7 +22,7 @@ from softwet.errors import ConvergenceError, ParameterError
 from softwet.macro.mesh import contact_neighbours, min_element_size, structured_mesh, top_nodes
 from softwet.macro.model import MacroModel
 from softwet.macro.params import NEWTON, MacroParams, RefineOptions
-from softwet.macro.refine import indicators, refine, symmetrise
+from softwet.macro.refine import contact_line_elements, indicators, refine, symmetrise
 from softwet.macro.solver import newton
 from softwet.physics.surface import check_admissible
 from softwet.solvers import NewtonOptions, NewtonStats
@@ -34,6 +34,10 @@ ELL_START = 0.1
 #: force ~ G d, so with an asymmetric Shuttleworth effect the mu condition has no discrete solution
 #: until G d << gamma_LV. Coarser levels hold theta_L at Young's angle (they only build the mesh).
 MU_RESOLVED = 0.1
+#: Newton tolerance of the levels before the last: their solutions are the next level's start
+#: and its refinement indicators, whose discretisation residuals are many orders larger (the
+#: final mesh and theta_L are unchanged, tests/macro/test_model.py)
+INTERMEDIATE_TOL = 1e-7
 
 
 @dataclass
@@ -50,7 +54,8 @@ class LevelStats:
     ridge_height: float
     lam_SL: float
     lam_SV: float
-    angle: str = "mu"          # how theta_L was fixed: "mu" (eq:mueq), "prescribed" or "held"
+    angle: str = "mu"          # how theta_L was fixed: "mu" (eq:mueq), "prescribed", "held", or
+    #                            "pre-refined" (not solved: RefineOptions.pre_refine; NaN values)
 
 
 class MacroSolver:
@@ -72,12 +77,16 @@ class MacroSolver:
         self.levels: list[LevelStats] = []
         self.newton_stats: list[NewtonStats] = []
         self.refinements = 0                    # levels refined so far (at most max_levels)
+        self.coarse = False                     # solving a level that is not the last
         self.limited: MacroEquilibrium | None = None  # run_levels stopped early (constant gamma)
 
     # -- solving -------------------------------------------------------------------------------
     def _newton(self, ell_ec: float) -> NewtonStats:
         self.model.G.Set(self.params.surface.gamma_LV / ell_ec)
-        st = newton(self.model, self.gf, self.newton_opts, label=f" at ell_ec = {ell_ec:.4g}")
+        opts = self.newton_opts
+        if self.coarse:  # a level that only leads to the next one: INTERMEDIATE_TOL is enough
+            opts = replace(opts, tol=max(opts.tol, INTERMEDIATE_TOL))
+        st = newton(self.model, self.gf, opts, label=f" at ell_ec = {ell_ec:.4g}")
         self.newton_stats.append(st)
         self.ell_ec = ell_ec
         return st
@@ -150,22 +159,30 @@ class MacroSolver:
                                    first.history + err.history) from err
         return its
 
+    def mu_resolved(self, ell_ec: float, d: float | None = None) -> bool:
+        """Whether contact-line segments of size ``d`` (default: the mesh's) carry the stretch
+        jump of eq:mueq at ``ell_ec`` (see MU_RESOLVED)."""
+        s = self.params.surface
+        d = max(contact_neighbours(self.mesh)) if d is None else d
+        return s.gamma_SV1 == s.gamma_SL1 or s.gamma_LV / ell_ec * d <= MU_RESOLVED * s.gamma_LV
+
     def choose_angle_mode(self, ell_ec: float, last: bool = True) -> str:
         """Switch eq:mueq on where the mesh can carry the stretch jump (see MU_RESOLVED)."""
-        s = self.params.surface
         if self.params.prescribed_angle is not None:
             return "prescribed"
-        d = max(contact_neighbours(self.mesh))
-        resolved = s.gamma_SV1 == s.gamma_SL1 or s.gamma_LV / ell_ec * d <= MU_RESOLVED * s.gamma_LV
-        if resolved or last:
+        if self.mu_resolved(ell_ec) or last:
             self.model.mu_active.Set(1.0)
             return "mu"
         self.model.mu_active.Set(0.0)
         self.model.theta0.Set(math.radians(self.params.theta_Y_inf_deg))
         return "held"
 
-    def refine(self) -> int:
-        """One adaptive level: indicators on the enriched space, mark, bisect, prolongate."""
+    def refine(self, geometric: bool = False) -> int:
+        """One adaptive level: indicators on the enriched space, mark, bisect, prolongate; or,
+        ``geometric``, bisect the contact-line elements (RefineOptions.pre_refine)."""
+        if geometric:
+            self.refinements += 1
+            return refine(self.mesh, contact_line_elements(self.mesh).astype(float), 0.5)
         eta = indicators(self.model, self.enriched, self.gf, self.gf3)
         if self.params.full_domain:
             eta = symmetrise(self.mesh, eta)
@@ -209,20 +226,34 @@ class MacroSolver:
         s = self.params.surface
         constant = s.gamma_SL1 == 0 and s.gamma_SV1 == 0
         n_levels = self.planned_levels(ell_ec)
+        solved = True
         for level in range(n_levels + 1):
             if level:
                 if constant:
                     snapshot = self.result(0.0)
                     snapshot._solver = None
-                self.refine()
+                self.refine(geometric=not solved)
             t0 = time.perf_counter()
             angle = self.choose_angle_mode(ell_ec, last=level == n_levels)
+            d = max(contact_neighbours(self.mesh))
+            solved = not (self.refine_opts.pre_refine and angle == "held" and level < n_levels - 1
+                          and not self.mu_resolved(ell_ec, d / 2))
+            if not solved:  # a held level followed by another: it only builds the mesh
+                st = LevelStats(level, self.mesh.ne, self.model.fes.ndof,
+                                min_element_size(self.mesh), 0, time.perf_counter() - t0,
+                                math.nan, math.nan, math.nan, math.nan, "pre-refined")
+                self.levels.append(st)
+                if on_level:
+                    on_level(st)
+                continue
+            self.coarse = level < n_levels
             try:
                 its = self.solve(ell_ec)
             except ConvergenceError as err:
                 if not (constant and level):
                     raise
                 self.limited = self._limited(snapshot, level, err)
+                self.coarse = False
                 return
             q = self.contact_quantities()
             st = LevelStats(level, self.mesh.ne, self.model.fes.ndof, min_element_size(self.mesh),
@@ -231,6 +262,7 @@ class MacroSolver:
             self.levels.append(st)
             if on_level:
                 on_level(st)
+        self.coarse = False
 
     def step_to(self, ell_ec: float) -> LevelStats:
         """Warm start: converge at ``ell_ec`` on the current mesh from the current state, then
@@ -329,7 +361,7 @@ class MacroSolver:
         history = [r for st in self.newton_stats for r in st.residuals]
         check_admissible(s, q["theta_L_deg"], prof["lam"], f"ell_ec = {self.ell_ec:.4g}", history)
         # first-order convergence in the element size: the last change estimates the error
-        free = [st.theta_L_deg for st in self.levels if st.angle != "held"]
+        free = [st.theta_L_deg for st in self.levels if st.angle in ("mu", "prescribed")]
         err = abs(free[-1] - free[-2]) if len(free) >= 2 else float("nan")
         r, th = q["r"], math.radians(q["theta_L_deg"])
         # the drop: a circular cap on the chord between the ridge tips, plus the liquid between

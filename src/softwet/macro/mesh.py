@@ -69,13 +69,13 @@ def structured_mesh(width: float, depth: float, nx: int, full_domain: bool, R: f
 
 
 def vertices(mesh: ng.Mesh) -> np.ndarray:
-    """Vertex coordinates, shape (nv, 2)."""
-    return np.array([mesh[ng.NodeId(ng.VERTEX, i)].point for i in range(mesh.nv)])
+    """Vertex coordinates, shape (nv, 2) (netgen's array: no loop over the vertices)."""
+    return np.asarray(mesh.ngmesh.Coordinates())[: mesh.nv, :2]
 
 
 def element_vertices(mesh: ng.Mesh) -> np.ndarray:
-    """Vertex numbers of the triangles, shape (ne, 3)."""
-    return np.array([[v.nr for v in el.vertices] for el in mesh.Elements(ng.VOL)])
+    """Vertex numbers of the triangles, shape (ne, 3), in the order of mesh.Elements(VOL)."""
+    return np.asarray(mesh.ngmesh.Elements2D().NumPy()["nodes"])[:, :3].astype(np.int64) - 1
 
 
 def top_nodes(mesh: ng.Mesh) -> np.ndarray:

@@ -96,6 +96,12 @@ class RefineOptions:
     theta_L converges to first order in the contact-line element size d, with an error of about
     6 d / ell_ec degrees (measured, docs/macro.md), so stiff substrates get extra levels until
     d <= ell_ec / ``ell_resolution``, up to ``max_levels``.
+
+    On the coarse levels where theta_L is held at Young's angle (the mesh cannot carry the
+    stretch jump yet, MU_RESOLVED in macro/equilibria.py), the indicator marks the elements
+    at the contact line, where the point force sits; ``pre_refine`` bisects those directly
+    while the next level holds the angle too, and the first solve is on the last held level
+    (the same meshes: tests/macro/test_model.py).
     """
 
     levels: int = param(13, "adaptive refinement levels after the start mesh (each halves the "
@@ -109,6 +115,10 @@ class RefineOptions:
                                   "contact-line elements are ell_ec / ELL_RESOLUTION (0: "
                                   "exactly --levels)", lo=0)
     max_levels: int = param(18, "most levels the ell_ec resolution may add", lo=0, hi=30)
+    pre_refine: bool = param(True, "bisect the contact-line elements of the coarse levels that "
+                             "hold the angle and are followed by such a level, without solving "
+                             "on them (they only build the mesh; off: solve and mark by the "
+                             "indicator, which selects the same elements)")
 
     def __post_init__(self) -> None:
         check(self)

@@ -14,7 +14,43 @@ import ngsolve as ng
 import numpy as np
 
 from softwet.macro.mesh import element_vertices, vertices
-from softwet.macro.model import NUMBERS, MacroModel
+from softwet.macro.model import MacroModel
+
+
+def h1_embed(lo: np.ndarray, hi: np.ndarray, nv: int, order: int) -> None:
+    """Write an H1 function of ``order`` (1 or 2) into the dofs of order + 1 on a 2D mesh.
+
+    NGSolve numbers H1 dofs as the vertex dofs, then order - 1 per edge in edge order (edges
+    of a refined mesh's hierarchy that are no longer in it have none), then the cell dofs; its
+    high-order shape functions are hierarchical. So the coefficients copy over exactly (no
+    interpolation, unlike GridFunction.Set) and the new ones are zero.
+    """
+    n_edges = lo.size - nv  # order 2: one dof per edge; order 1: none
+    if order not in (1, 2) or (order == 1 and n_edges) or hi.size < nv + order * n_edges:
+        raise ValueError(f"h1_embed: {lo.size} and {hi.size} dofs are not H1 spaces of orders "
+                         f"{order} and {order + 1} on a mesh of {nv} vertices")
+    hi[:] = 0.0
+    hi[:nv] = lo[:nv]
+    if order == 2:
+        hi[nv:nv + 2 * n_edges:2] = lo[nv:]
+
+
+def embed(model: MacroModel, enriched: MacroModel, gf: ng.GridFunction, gf3: ng.GridFunction) -> None:
+    """gf3 := gf, exactly, in the enriched space (order + 1)."""
+    mesh, order = model.mesh, model.order
+    x, x3 = gf.vec.FV().NumPy(), gf3.vec.FV().NumPy()
+    for k, (p, n) in enumerate([(order, 2), (order - 1, 1)]):   # u (2 components), p
+        r, r3 = model.fes.Range(k), enriched.fes.Range(k)
+        lo, hi = x[r.start:r.stop].reshape(n, -1), x3[r3.start:r3.stop].reshape(n, -1)
+        for c in range(n):
+            h1_embed(lo[c], hi[c], mesh.nv, p)
+    x3[enriched.number_dofs()] = x[model.number_dofs()]
+
+
+def element_sums(fes: ng.FESpace, mesh: ng.Mesh, values: np.ndarray) -> np.ndarray:
+    """Sum of ``values`` (one per dof) over the dofs of each volume element."""
+    dofs = np.array([fes.GetDofNrs(el) for el in mesh.Elements(ng.VOL)])  # -1: no dof there
+    return np.append(values, 0.0)[dofs].sum(axis=1)
 
 
 def indicators(model: MacroModel, enriched: MacroModel, gf: ng.GridFunction,
@@ -25,18 +61,13 @@ def indicators(model: MacroModel, enriched: MacroModel, gf: ng.GridFunction,
     enriched.mu_active.Set(model.mu_active.Get())
     enriched.theta0.Set(model.theta0.Get())
     enriched.set_contact_segments(model.d_in.Get(), model.d_out.Get())
-    for k in range(2):
-        gf3.components[k].Set(gf.components[k])
-    for k in range(len(NUMBERS)):
-        gf3.components[2 + k].vec[0] = gf.components[2 + k].vec[0]
+    embed(model, enriched, gf, gf3)
     res = gf3.vec.CreateVector()
     enriched.form.Apply(gf3.vec, res)
     r2 = res.FV().NumPy() ** 2
     r2[~np.array(list(enriched.fes.FreeDofs()), dtype=bool)] = 0.0
     r2[enriched.number_dofs()] = 0.0
-    fes = enriched.fes
-    return np.array([r2[[d for d in fes.GetDofNrs(el) if d >= 0]].sum()
-                     for el in model.mesh.Elements(ng.VOL)])
+    return element_sums(enriched.fes, model.mesh, r2)
 
 
 def symmetrise(mesh: ng.Mesh, eta: np.ndarray) -> np.ndarray:
@@ -47,10 +78,16 @@ def symmetrise(mesh: ng.Mesh, eta: np.ndarray) -> np.ndarray:
     return np.maximum(eta, eta[mirror])
 
 
+def contact_line_elements(mesh: ng.Mesh, R: float = 1.0) -> np.ndarray:
+    """Mask of the triangles with a vertex at a contact line (X = +-R on the surface Y = 0)."""
+    xy = vertices(mesh)
+    at_cl = (np.abs(np.abs(xy[:, 0]) - R) < 1e-12 * R) & (np.abs(xy[:, 1]) < 1e-13)
+    return at_cl[element_vertices(mesh)].any(axis=1)
+
+
 def refine(mesh: ng.Mesh, eta: np.ndarray, fraction: float) -> int:
     """Bisect the elements with eta >= fraction * max(eta); returns how many were marked."""
     mark = eta >= fraction * eta.max()
-    for el in mesh.Elements(ng.VOL):
-        mesh.SetRefinementFlag(el, bool(mark[el.nr]))
+    mesh.SetRefinementFlags(mark.tolist())
     mesh.Refine()
     return int(mark.sum())

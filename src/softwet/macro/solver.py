@@ -1,74 +1,184 @@
 """Newton's method for the neo-Hookean drop problem, with the scalar unknowns bordered.
 
 The six scalar unknowns (theta_L, r, one-sided tangents) couple to every wetted dof through the
-Laplace pressure; left inside the sparse matrix they make the direct solver ten times slower.
-So the bulk block K is factorised alone (UMFPACK: the follower pressure makes it unsymmetric)
-and the scalars are eliminated through their 6 x 6 Schur complement.
+Laplace pressure; left inside the sparse matrix they would make the direct solver much slower.
+So the bulk block K is factorised alone and the scalars are eliminated through their 6 x 6
+Schur complement: J = [[K, B], [C, D]].
+
+The linear algebra works on the assembled matrix as scipy CSR arrays (views of NGSolve's), from
+which scipy's indexing takes the blocks K, B, C, D. K is factorised by MKL PARDISO (pypardiso)
+as an unsymmetric matrix (the follower pressure) with weighted matching (the pressure block of
+the Taylor-Hood pair is zero; class Pardiso). PARDISO is several times faster than UMFPACK here
+(docs/benchmarks.md). Where pypardiso is not installed (it needs MKL: x86_64 only), NGSolve's
+UMFPACK is used.
+
+Newton reuses a factorisation while it contracts fast (the chord method, as SUNDIALS KINSOL
+does): the Jacobian is refreshed only when an iteration reduces the residual by less than
+REFRESH, or a line search with the old one fails. From the prolongated state of the previous
+level, one factorisation per level is typical.
 """
 
 from __future__ import annotations
 
+import ctypes
 import time
 
 import ngsolve as ng
 import numpy as np
+import scipy.sparse as sps
 
 from softwet.errors import ConvergenceError
 from softwet.macro.model import MacroModel
 from softwet.solvers import NewtonOptions, NewtonStats
+
+#: keep the factorisation while each iteration reduces the residual at least this much
+REFRESH = 0.1
+
+try:
+    import pypardiso
+except ImportError:  # no MKL on this platform
+    pypardiso = None
+
+
+class Pardiso:
+    """MKL PARDISO (through pypardiso's library handle) with its phases apart: the symbolic
+    analysis (phase 11) once per sparsity pattern, the numerical factorisation (22) for each
+    Jacobian, the solves (33). pypardiso's own ``factorize``/``solve`` redo the analysis each
+    time and copy and compare the matrix at every solve, which costs as much as the solve.
+
+    Real unsymmetric (mtype 11) with scaling and maximum weighted matching, which moves large
+    entries onto the diagonal before the ordering: the zero pressure block needs it. The
+    structurally symmetric variant (mtype 1, no matching) analyses 4x faster, but its solves
+    are too inexact near the round-off floor of stiff substrates (ell_ec <~ 1e-2): Newton
+    stalls, and its inexact steps leave states from which even exact Newton steps need heavy
+    damping (measured; docs/benchmarks.md).
+    """
+
+    def __init__(self) -> None:
+        self.handle = pypardiso.PyPardisoSolver(mtype=11)
+        iparm = self.handle.iparm
+        iparm[:] = 0
+        iparm[0] = 1     # our settings, not MKL's defaults:
+        iparm[1] = 0     # minimum-degree ordering: faster analysis than METIS here, same fill
+        iparm[7] = 0     # no iterative refinement: it does not lower the residual of these
+        #                  ill-conditioned systems (~4e-9 relative either way), and triples a solve
+        iparm[9] = 13    # pivot perturbation 1e-13 (MKL's default for unsymmetric matrices)
+        iparm[10] = iparm[12] = 1  # scaling and weighted matching (idem)
+        self.ia = self.ja = None
+        self.K: sps.csr_matrix | None = None
+
+    def _call(self, phase: int, b: np.ndarray) -> np.ndarray:
+        h = self.handle
+        h.set_phase(phase)
+        x = np.zeros_like(b)
+        err = ctypes.c_int32(0)
+        i32 = ctypes.POINTER(ctypes.c_int32)
+        f64 = ctypes.POINTER(ctypes.c_double)
+        one = ctypes.byref(ctypes.c_int32(1))
+        h._mkl_pardiso(h.pt.ctypes.data_as(ctypes.POINTER(h._pt_type[0])), one, one,
+                       ctypes.byref(ctypes.c_int32(h.mtype)), ctypes.byref(ctypes.c_int32(phase)),
+                       ctypes.byref(ctypes.c_int32(self.K.shape[0])),
+                       self.K.data.ctypes.data_as(f64), self.ia.ctypes.data_as(i32),
+                       self.ja.ctypes.data_as(i32), h.perm.ctypes.data_as(i32),
+                       ctypes.byref(ctypes.c_int32(1 if b.ndim == 1 else b.shape[1])),
+                       h.iparm.ctypes.data_as(i32), ctypes.byref(ctypes.c_int32(0)),
+                       b.ctypes.data_as(f64), x.ctypes.data_as(f64), ctypes.byref(err))
+        if err.value:
+            raise ConvergenceError(f"PARDISO failed in phase {phase} with error {err.value}", [])
+        return x
+
+    def factorize(self, K: sps.csr_matrix) -> None:
+        """Factorise K; the analysis is redone only when K's sparsity pattern is new (a Newton
+        iteration or a chain's next point on the same mesh keeps it)."""
+        ia = (K.indptr + 1).astype(np.int32)              # PARDISO counts from 1
+        ja = (K.indices + 1).astype(np.int32)
+        new = self.ia is None or not (np.array_equal(ia, self.ia) and np.array_equal(ja, self.ja))
+        empty = np.zeros((K.shape[0], 1))
+        if new and self.ia is not None:
+            self._call(-1, empty)                         # release the old pattern's memory
+        self.K, self.ia, self.ja = K, ia, ja
+        if new:
+            self._call(11, empty)
+        self._call(22, empty)
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        return np.ascontiguousarray(self._call(33, np.asfortranarray(b)))
+
+
+_PARDISO: list[Pardiso] = []
+
+
+def _pardiso() -> Pardiso:
+    """One PARDISO instance per process (making one searches the disk for MKL: slow)."""
+    if not _PARDISO:
+        _PARDISO.append(Pardiso())
+    return _PARDISO[0]
 
 
 def _numpy(vec: ng.BaseVector) -> np.ndarray:
     return vec.FV().NumPy()
 
 
-class BorderedSolver:
-    """Solve J dz = b with J = [[K, B], [C, D]] split at the scalar dofs ``nums``."""
+def csr(mat: ng.BaseMatrix) -> sps.csr_matrix:
+    """The assembled NGSolve matrix as scipy CSR (its arrays, not a copy of them)."""
+    val, col, ind = mat.CSR()
+    return sps.csr_matrix((np.asarray(val), np.asarray(col), np.asarray(ind)),
+                          shape=(mat.height, mat.width))
 
-    def __init__(self, mat: ng.BaseMatrix, free: ng.BitArray, nums: np.ndarray) -> None:
-        self.mat, self.nums = mat, nums
-        bulk = ng.BitArray(free)
-        for k in nums:
-            bulk[int(k)] = False
-        self.bulk = np.array(list(bulk), dtype=bool)
-        self.Kinv = mat.Inverse(bulk, inverse="umfpack")
-        n = len(nums)
-        e = mat.CreateColVector()
-        col = mat.CreateColVector()
-        self.KinvB = []
-        self.C = np.zeros((n, len(self.bulk)))
-        self.D = np.zeros((n, n))
-        tmp = mat.CreateColVector()
-        for j, k in enumerate(nums):
-            _numpy(e)[:] = 0.0
-            _numpy(e)[k] = 1.0
-            col.data = mat * e
-            B = _numpy(col).copy()
-            self.D[:, j] = B[nums]
-            B[~self.bulk] = 0.0
-            if np.any(B):               # the tangent unknowns do not enter the bulk rows
-                _numpy(tmp)[:] = B
-                x = mat.CreateColVector()
-                x.data = self.Kinv * tmp
-                B = _numpy(x).copy()
-            self.KinvB.append(B)
-            col.data = mat.T * e
-            row = _numpy(col).copy()
-            row[~self.bulk] = 0.0
-            self.C[j] = row
-        self.KinvB = np.array(self.KinvB)          # (n, ndof)
-        self.S = self.D - self.C @ self.KinvB.T    # Schur complement on the scalars
+
+class BorderedSolver:
+    """A factorisation of J = [[K, B], [C, D]] (see the module docstring) and its solves.
+
+    K is the principal submatrix of the free dofs other than ``nums``.
+    """
+
+    def __init__(self, A: sps.csr_matrix, free: np.ndarray, nums: np.ndarray,
+                 mat: ng.BaseMatrix | None = None, free_bits: ng.BitArray | None = None) -> None:
+        is_num = np.zeros(A.shape[0], bool)
+        is_num[nums] = True
+        self.bulk = np.flatnonzero(free & ~is_num)
+        self.nums, self.n = nums, A.shape[0]
+        rows = A[self.bulk]
+        self.K = rows[:, self.bulk]
+        B = rows[:, nums].toarray()
+        scal = A[nums]
+        self.C = scal[:, self.bulk].toarray()
+        self.D = scal[:, nums].toarray()
+        if pypardiso is not None:
+            self._lu = _pardiso()
+            self._lu.factorize(self.K)
+        else:  # NGSolve's UMFPACK on the free non-scalar dofs
+            bits = ng.BitArray(free_bits)
+            for k in nums:
+                bits[int(k)] = False
+            self._inv, self._mat = mat.Inverse(bits, inverse="umfpack"), mat
+        self.KinvB = np.zeros_like(B)                 # (nb, ns); the tangent columns are empty
+        live = np.flatnonzero(np.any(B != 0, axis=0))
+        if live.size:
+            self.KinvB[:, live] = self._solve_K(B[:, live])
+        self.S = self.D - self.C @ self.KinvB         # Schur complement on the scalars
+
+    def _solve_K(self, rhs: np.ndarray) -> np.ndarray:
+        if pypardiso is not None:
+            if self._lu.K is not self.K:  # the process's PARDISO has factorised another matrix since
+                self._lu.factorize(self.K)
+            return self._lu.solve(rhs)
+        out = np.empty_like(rhs)
+        v, x = self._mat.CreateColVector(), self._mat.CreateColVector()
+        cols = rhs.reshape(rhs.shape[0], -1)
+        for j in range(cols.shape[1]):
+            _numpy(v)[:] = 0.0
+            _numpy(v)[self.bulk] = cols[:, j]
+            x.data = self._inv * v
+            out.reshape(cols.shape)[:, j] = _numpy(x)[self.bulk]
+        return out
 
     def solve(self, b: np.ndarray) -> np.ndarray:
-        rhs = self.mat.CreateColVector()
-        bb = b.copy()
-        bb[~self.bulk] = 0.0
-        _numpy(rhs)[:] = bb
-        y = self.mat.CreateColVector()
-        y.data = self.Kinv * rhs
-        yv = _numpy(y).copy()
-        dn = np.linalg.solve(self.S, b[self.nums] - self.C @ yv)
-        z = yv - self.KinvB.T @ dn
+        bulk = self.bulk
+        y = self._solve_K(b[bulk])
+        dn = np.linalg.solve(self.S, b[self.nums] - self.C @ y)
+        z = np.zeros(self.n)
+        z[bulk] = y - self.KinvB @ dn
         z[self.nums] = dn
         return z
 
@@ -76,8 +186,9 @@ class BorderedSolver:
 def newton(model: MacroModel, gf: ng.GridFunction, opts: NewtonOptions, label: str = "") -> NewtonStats:
     """Solve the residual form of ``model`` for ``gf`` in place, from its current value.
 
-    Backtracking line search on the Euclidean norm of the free residual; raises ConvergenceError
-    (with the residual history) when it fails, leaving ``gf`` at the last iterate.
+    Newton with a backtracking line search on the Euclidean norm of the free residual, reusing
+    a factorisation while it contracts by REFRESH per iteration; raises ConvergenceError (with
+    the residual history) when it fails, leaving ``gf`` at the last iterate.
     """
     t0 = time.perf_counter()
     a, fes = model.form, model.fes
@@ -87,6 +198,7 @@ def newton(model: MacroModel, gf: ng.GridFunction, opts: NewtonOptions, label: s
     res = gf.vec.CreateVector()
     trial = gf.vec.CreateVector()
     stats = NewtonStats()
+    J: BorderedSolver | None = None
 
     def residual(vec: ng.BaseVector) -> tuple[np.ndarray, float]:
         a.Apply(vec, res)
@@ -94,14 +206,22 @@ def newton(model: MacroModel, gf: ng.GridFunction, opts: NewtonOptions, label: s
         r[~mask] = 0.0
         return r, float(np.linalg.norm(r)) if np.all(np.isfinite(r)) else float("inf")
 
+    def jacobian() -> BorderedSolver:
+        a.AssembleLinearization(gf.vec)
+        stats.jacobians += 1
+        return BorderedSolver(csr(a.mat), mask, nums, a.mat, free)
+
     r, rn = residual(gf.vec)
     stats.residuals.append(rn)
     while rn > opts.tol:
         if stats.iterations >= opts.max_iter:
             raise ConvergenceError(f"Newton{label} did not converge in {opts.max_iter} iterations",
                                    stats.residuals)
-        a.AssembleLinearization(gf.vec)
-        dz = BorderedSolver(a.mat, free, nums).solve(r)
+        fresh = J is None
+        if fresh:
+            J = jacobian()
+        dz = J.solve(r)
+        stats.linear_solves += 1
         x0 = _numpy(gf.vec).copy()
         if np.max(np.abs(dz)) < 1e-13 * (1 + np.max(np.abs(x0))) and rn < opts.floor * opts.tol:
             break   # the residual sits at its round-off floor
@@ -114,12 +234,18 @@ def newton(model: MacroModel, gf: ng.GridFunction, opts: NewtonOptions, label: s
             alpha /= 2
             stats.backtracks += 1
             if alpha < opts.min_damping:
-                raise ConvergenceError(f"Newton{label}: line search failed at iteration "
-                                       f"{stats.iterations}", stats.residuals + [rn_new])
+                break
+        if alpha < opts.min_damping:
+            if not fresh:  # an old factorisation: try again with the Jacobian of this state
+                J = None
+                continue
+            raise ConvergenceError(f"Newton{label}: line search failed at iteration "
+                                   f"{stats.iterations}", stats.residuals + [rn_new])
         _numpy(gf.vec)[:] = _numpy(trial)
+        if alpha < 1.0 or rn_new > REFRESH * rn:
+            J = None  # slow contraction: refresh the Jacobian at the next iteration
         r, rn = r_new, rn_new
         stats.iterations += 1
-        stats.linear_solves += 1
         stats.residuals.append(rn)
     stats.seconds = time.perf_counter() - t0
     stats.converged = True

@@ -1,0 +1,64 @@
+"""Adaptive refinement: the exact embedding into the enriched space, and the geometric
+pre-refinement of the held coarse levels (RefineOptions.pre_refine) against the indicator."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from softwet.io.netcdf import read_netcdf, write_netcdf
+from softwet.macro import RefineOptions, equilibrium
+from softwet.macro.model import NUMBERS
+from softwet.macro.refine import embed, h1_embed
+
+
+def test_embedding_equals_interpolation_on_a_refined_mesh():
+    res = equilibrium(ell_ec=0.3, gamma_SV1=1.0, lam_inf=1.2,
+                      refine_opts=RefineOptions(levels=3, ell_resolution=0))
+    sol = res._solver
+    embed(sol.model, sol.enriched, sol.gf, sol.gf3)
+    mine = sol.gf3.vec.FV().NumPy().copy()
+    for k in range(2):                          # NGSolve's interpolation (what embed replaces)
+        sol.gf3.components[k].Set(sol.gf.components[k])
+    for k in range(len(NUMBERS)):
+        sol.gf3.components[2 + k].vec[0] = sol.gf.components[2 + k].vec[0]
+    ref = sol.gf3.vec.FV().NumPy()
+    assert np.max(np.abs(mine - ref)) < 1e-10 * np.max(np.abs(ref))
+
+
+def test_h1_embed_refuses_spaces_that_do_not_match():
+    with pytest.raises(ValueError, match="are not H1 spaces"):
+        h1_embed(np.zeros(10), np.zeros(12), nv=6, order=2)
+
+
+@pytest.mark.parametrize("ell_ec", [0.1, 0.02])
+def test_pre_refinement_builds_the_same_mesh_and_result(ell_ec):
+    """Bisecting the contact-line elements of the held levels without solving gives the mesh
+    the indicator builds (same elements and dofs) and the same theta_L and ridge height."""
+    kw = dict(ell_ec=ell_ec, gamma_SV1=1.0, lam_inf=1.2)
+    runs = {pre: equilibrium(refine_opts=RefineOptions(levels=7, pre_refine=pre), **kw)
+            for pre in (False, True)}
+    off, on = runs[False], runs[True]
+    skipped = [st for st in on.levels if st.angle == "pre-refined"]
+    assert skipped and all(math.isnan(st.theta_L_deg) and st.newton_iterations == 0
+                           for st in skipped)
+    assert [st.elements for st in on.levels] == [st.elements for st in off.levels]
+    assert on.dofs == off.dofs
+    assert on.theta_L_deg == pytest.approx(off.theta_L_deg, abs=1e-8)
+    assert on.ridge_height == pytest.approx(off.ridge_height, rel=1e-7)
+
+
+def test_pre_refined_levels_are_written_and_read(tmp_path):
+    res = equilibrium(ell_ec=0.1, gamma_SV1=1.0, lam_inf=1.2,
+                      refine_opts=RefineOptions(levels=6))
+    path = tmp_path / "eq.nc"
+    write_netcdf(res.to_xarray(), path)
+    ds = read_netcdf(path)
+    angles = [str(a) for a in ds["level_angle"].values]
+    assert "pre-refined" in angles and angles[-1] == "mu"
+    assert np.isnan(ds["level_theta_L_deg"].values[angles.index("pre-refined")])
+    assert float(ds["theta_L_deg"]) == pytest.approx(res.theta_L_deg, abs=1e-12)
+    json.loads(json.dumps(res.scalars))     # the scalars stay finite and JSON-encodable
