@@ -38,6 +38,9 @@ MU_RESOLVED = 0.1
 #: and its refinement indicators, whose discretisation residuals are many orders larger (the
 #: final mesh and theta_L are unchanged, tests/macro/test_model.py)
 INTERMEDIATE_TOL = 1e-7
+#: Jacobians of the direct attempt where a continuation can take over: from a good start
+#: Newton needs fewer; a longer damped search costs more than the continuation
+DIRECT_JACOBIANS = 3
 
 
 @dataclass
@@ -79,17 +82,32 @@ class MacroSolver:
         self.refinements = 0                    # levels refined so far (at most max_levels)
         self.coarse = False                     # solving a level that is not the last
         self.limited: MacroEquilibrium | None = None  # run_levels stopped early (constant gamma)
+        self.converged: list[tuple[float, np.ndarray]] = []  # (log ell_ec, state) on this mesh
 
     # -- solving -------------------------------------------------------------------------------
-    def _newton(self, ell_ec: float) -> NewtonStats:
+    def _newton(self, ell_ec: float, max_jacobians: int | None = None) -> NewtonStats:
         self.model.G.Set(self.params.surface.gamma_LV / ell_ec)
         opts = self.newton_opts
         if self.coarse:  # a level that only leads to the next one: INTERMEDIATE_TOL is enough
             opts = replace(opts, tol=max(opts.tol, INTERMEDIATE_TOL))
-        st = newton(self.model, self.gf, opts, label=f" at ell_ec = {ell_ec:.4g}")
+        self._predict(math.log(ell_ec))
+        st = newton(self.model, self.gf, opts, f" at ell_ec = {ell_ec:.4g}", max_jacobians)
         self.newton_stats.append(st)
         self.ell_ec = ell_ec
+        self.converged = [*self.converged[-1:], (math.log(ell_ec), self.gf.vec.FV().NumPy().copy())]
         return st
+
+    def _predict(self, t: float) -> None:
+        """Secant predictor in log ell_ec from the last two converged states on this mesh (the
+        current state is the last one): halves the Newton iterations of chain and continuation
+        steps (docs/benchmarks.md)."""
+        x = self.gf.vec.FV().NumPy()
+        if len(self.converged) < 2:
+            return
+        (t0, x0), (t1, x1) = self.converged
+        if t0 == t1 or t == t1 or x1.size != x.size or not np.array_equal(x, x1):
+            return
+        x[:] = x1 + (x1 - x0) * ((t - t1) / (t1 - t0))
 
     def _continue(self, set_value: Callable[[float], None], t0: float, t1: float,
                   what: str) -> int:
@@ -127,15 +145,16 @@ class MacroSolver:
         backup = self.gf.vec.CreateVector()
         backup.data = self.gf.vec
         self.ell_ec_target = ell_ec
+        can_continue = self.ell_ec is not None and self.ell_ec != ell_ec
         try:
-            return self._newton(ell_ec).iterations
+            return self._newton(ell_ec, DIRECT_JACOBIANS if can_continue else None).iterations
         except ConvergenceError as err:
             first = err
 
         def set_ell(t: float) -> None:
             self.ell_ec_target = math.exp(t)
 
-        if self.ell_ec is not None and self.ell_ec != ell_ec:
+        if can_continue:
             self.gf.vec.data = backup
             try:
                 return self._continue(set_ell, math.log(self.ell_ec), math.log(ell_ec),
@@ -145,6 +164,7 @@ class MacroSolver:
         # homotopy from the flat substrate
         self.model.G.Set(s.gamma_LV / ELL_START)
         self.model.homogeneous_state(self.gf)
+        self.converged = []
         self.model.gamma_SV1.Set(s.gamma_SL1)
         self.ell_ec_target = ELL_START
         try:
@@ -180,6 +200,7 @@ class MacroSolver:
     def refine(self, geometric: bool = False) -> int:
         """One adaptive level: indicators on the enriched space, mark, bisect, prolongate; or,
         ``geometric``, bisect the contact-line elements (RefineOptions.pre_refine)."""
+        self.converged = []                     # states of the old mesh
         if geometric:
             self.refinements += 1
             return refine(self.mesh, contact_line_elements(self.mesh).astype(float), 0.5)

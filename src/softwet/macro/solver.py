@@ -183,8 +183,12 @@ class BorderedSolver:
         return z
 
 
-def newton(model: MacroModel, gf: ng.GridFunction, opts: NewtonOptions, label: str = "") -> NewtonStats:
+def newton(model: MacroModel, gf: ng.GridFunction, opts: NewtonOptions, label: str = "",
+           max_jacobians: int | None = None) -> NewtonStats:
     """Solve the residual form of ``model`` for ``gf`` in place, from its current value.
+
+    ``max_jacobians`` bounds the factorisations (the cost of an attempt that a continuation can
+    take over when it fails).
 
     Newton with a backtracking line search on the Euclidean norm of the free residual, reusing
     a factorisation while it contracts by REFRESH per iteration; raises ConvergenceError (with
@@ -219,6 +223,9 @@ def newton(model: MacroModel, gf: ng.GridFunction, opts: NewtonOptions, label: s
                                    stats.residuals)
         fresh = J is None
         if fresh:
+            if max_jacobians is not None and stats.jacobians >= max_jacobians:
+                raise ConvergenceError(f"Newton{label} did not converge with {max_jacobians} "
+                                       f"Jacobians", stats.residuals)
             J = jacobian()
         dz = J.solve(r)
         stats.linear_solves += 1

@@ -20,7 +20,7 @@ import xarray as xr
 from softwet.analysis.contact_angle import liquid_angle
 from softwet.errors import ConvergenceError, InadmissibleError
 from softwet.meso.energy import NFIELD, lam_of
-from softwet.meso.mesh import MeshOptions, graded_mesh
+from softwet.meso.mesh import MeshOptions, curvature_spacing, graded_mesh
 from softwet.meso.options import NEWTON
 from softwet.meso.params import MesoParams
 from softwet.meso.problem import MesoProblem, initial_radius
@@ -67,11 +67,35 @@ def solve(problem: MesoProblem, z0: np.ndarray, solver: NewtonOptions,
     return z, stats
 
 
-def make_problem(params: MesoParams, r: float, mesh: MeshOptions,
-                 front_slope: float = 0.0) -> MesoProblem:
+def make_problem(params: MesoParams, r: float, mesh: MeshOptions, front_slope: float = 0.0,
+                 profile: tuple[np.ndarray, np.ndarray] | None = None) -> MesoProblem:
+    """The problem on a mesh graded around the contact line at r (``profile``: the state it is
+    graded for, softwet.meso.mesh.graded_mesh)."""
     x, i_pin = graded_mesh(r, params.h_a, params.ell_ec, mesh, full=params.full_domain,
-                           front_slope=front_slope)
+                           front_slope=front_slope, profile=profile)
     return MesoProblem(params, x, i_pin)
+
+
+def profile_of(problem: MesoProblem, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes and fields (h, xi, u) of a state: what the curvature-graded mesh follows."""
+    return problem.x_of(z), problem.fields(z)
+
+
+def spacing_ratio(state: State, mesh: MeshOptions, s: float) -> tuple[float, float]:
+    """(coarsest, finest) ratio of the mesh's spacing to the one the mesh rule asks for the
+    state: > 1 too coarse there, < 1 finer than asked."""
+    p, pr, z = state.params, state.problem, state.z
+    x = pr.x_of(z)
+    dx = np.diff(x)
+    if mesh.curvature > 0 and s > 1:
+        r = abs(x[pr.i_pin])
+        dx_max = max(mesh.dx_max * max(1.0, p.ell_ec / r) * r, mesh.fine_spacing(p.h_a, s))
+        keep = x >= 0
+        t = curvature_spacing(x[keep], pr.fields(z)[keep], r, p.h_a, mesh, s, dx_max)
+        ratio = np.diff(x[keep]) / np.minimum(t[1:], t[:-1])
+        return float(ratio.max()), float(dx.min() / t.min())
+    fine = dx.min() / mesh.fine_spacing(p.h_a, s)
+    return fine, fine
 
 
 def front_slope(problem: MesoProblem, z: np.ndarray) -> float:
@@ -100,15 +124,16 @@ def adapt(state: State, mesh: MeshOptions, solver: NewtonOptions, max_remesh: in
         L = a * pr.X[-1]
         L_need = mesh.domain_length(r, p.ell_ec)
         s = front_slope(pr, z)
-        fine = a * np.min(np.diff(pr.X)) / mesh.fine_spacing(p.h_a, s)
-        fine_ok = 0.25 <= fine <= 1 + 5 * tol  # not too coarse, nor needlessly fine
+        coarsest, finest = spacing_ratio(state, mesh, s)
+        fine_ok = finest >= 0.25 and coarsest <= 1 + 5 * tol  # not too coarse, nor too fine
         if abs(a - 1) <= tol and (1 - tol) * L_need <= L <= 3 * L_need and fine_ok:
             return state
+        profile = profile_of(pr, z)
         try:
-            new = make_problem(p, r, mesh, s)
+            new = make_problem(p, r, mesh, s, profile)
             z, st = solve(new, new.interpolate(pr, z), solver, state.stats)
         except ConvergenceError:  # the front is steeper than the spacing rule expects
-            new = make_problem(p, r, replace(mesh, dx_cl=mesh.dx_cl / 2), s)
+            new = make_problem(p, r, mesh.refined_front(), s, profile)
             z, st = solve(new, new.interpolate(pr, z), solver, state.stats)
         state = State(new, z, st)
     return state

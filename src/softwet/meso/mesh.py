@@ -43,6 +43,9 @@ class MeshOptions:
                          lo_open=True)
     max_dilation: float = param(0.05, "remesh when the mesh has been stretched by more than "
                                 "this", lo=0, hi=0.5, lo_open=True)
+    curvature: float = param(0.1, "steep fronts: spacing curvature * sqrt(h_a / |u''|) in the "
+                             "window, between the slope rule and dx_cl h_a [0: the uniform "
+                             "window of the slope rule]", lo=0, hi=10)
 
     def __post_init__(self) -> None:
         check(self, "mesh.")
@@ -50,7 +53,12 @@ class MeshOptions:
     def refined(self, factor: float = 2.0) -> MeshOptions:
         """All spacings divided by ``factor``."""
         return replace(self, dx_cl=self.dx_cl / factor, growth=self.growth / factor,
-                       dx_max=self.dx_max / factor)
+                       dx_max=self.dx_max / factor, curvature=self.curvature / factor)
+
+    def refined_front(self) -> MeshOptions:
+        """The contact-line spacing halved (the slope rule and the curvature rule), for a
+        front steeper than the rule expects."""
+        return replace(self, dx_cl=self.dx_cl / 2, curvature=self.curvature / 2)
 
     def domain_length(self, r: float, ell_ec: float) -> float:
         return max(self.L_min * r, r + self.L_ell * ell_ec)
@@ -80,19 +88,64 @@ def estimated_nodes(r_cl: float, L: float, fine: float, half: float, growth: flo
     return side(r_cl) + side(L - r_cl)
 
 
+def curvature_spacing(x: np.ndarray, fields: np.ndarray, r_cl: float, h_a: float,
+                      opts: MeshOptions, front_slope: float, dx_max: float) -> np.ndarray:
+    """Target spacing at the nodes ``x`` of a profile (``fields``: one column per field).
+
+    In the window, ``opts.curvature * sqrt(h_a / K)`` with K = max |u''| over the fields,
+    bounded below by the slope rule (``fine_spacing``) and above by dx_cl h_a; outside, the
+    growth rule. The result is made Lipschitz with constant ``growth`` (the lower envelope of
+    cones of that slope), so that the spacing never changes faster than the growth rule allows.
+    """
+    fine = opts.fine_spacing(h_a, front_slope)
+    base = _base_spacing(x, r_cl, opts.dx_cl * h_a, opts.window * h_a, opts.growth, dx_max)
+    dx = np.diff(x)
+    slopes = np.diff(fields, axis=0) / dx[:, None]
+    K = np.zeros(x.size)
+    K[1:-1] = np.max(np.abs(np.diff(slopes, axis=0)), axis=1) / ((dx[1:] + dx[:-1]) / 2)
+    with np.errstate(divide="ignore"):
+        t = np.maximum(fine, opts.curvature * np.sqrt(h_a / K))
+    t = np.where(np.abs(x - r_cl) <= opts.window * h_a, np.minimum(t, base), base)
+    gx = opts.growth * x
+    t = np.minimum(t, gx + np.minimum.accumulate(t - gx))
+    return np.minimum(t, np.minimum.accumulate((t + gx)[::-1])[::-1] - gx)
+
+
+def _base_spacing(x: np.ndarray | float, r_cl: float, fine: float, half: float, growth: float,
+                  dx_max: float) -> np.ndarray | float:
+    """``fine`` within ``half`` of r_cl, growing by ``growth`` per unit distance beyond."""
+    d = np.maximum(np.abs(x - r_cl) - half, 0.0)
+    return np.minimum(fine + growth * d, dx_max)
+
+
 def graded_mesh(r_cl: float, h_a: float, ell_ec: float, opts: MeshOptions,
-                full: bool = False, L: float | None = None,
-                front_slope: float = 0.0) -> tuple[np.ndarray, int]:
+                 full: bool = False, L: float | None = None,
+                 front_slope: float = 0.0,
+                 profile: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, int]:
     """Nodes on [0, L] (or the mirrored [-L, L] if ``full``) graded around a node at x = r_cl.
 
-    Returns the nodes and the index of the contact-line node (the right one if ``full``).
+    With ``profile`` = (x, fields) of a state (one column per field) and a steep front
+    (front_slope > 1, opts.curvature > 0), the window is graded by the curvature of the fields
+    (``curvature_spacing``) instead of the uniform slope rule. Returns the nodes and the index
+    of the contact-line node (the right one if ``full``).
     """
     L = opts.domain_length(r_cl, ell_ec) if L is None else L
     if not 0 < r_cl < L:
         raise ParameterError("r_cl", r_cl, f"0 < r_cl < L = {L:g}")
     fine, half = opts.fine_spacing(h_a, front_slope), opts.window * h_a
     dx_max = max(opts.dx_max * max(1.0, ell_ec / r_cl) * r_cl, fine)
-    n = estimated_nodes(r_cl, L, fine, half, opts.growth, dx_max) * (2 if full else 1)
+    graded = profile is not None and opts.curvature > 0 and front_slope > 1
+    if graded:
+        xp, fp = profile
+        keep = xp >= 0  # of a full-domain profile its right half: the mesh is mirrored
+        xp, fp = xp[keep], fp[keep]
+        target = curvature_spacing(xp, fp, r_cl, h_a, opts, front_slope, dx_max)
+        fine = opts.dx_cl * h_a  # away from the curved parts: the spacing of a gentle front
+        n = (estimated_nodes(r_cl, L, fine, half, opts.growth, dx_max)
+             + float(np.sum(np.diff(xp) / np.minimum(target[1:], target[:-1]))))
+    else:
+        n = estimated_nodes(r_cl, L, fine, half, opts.growth, dx_max)
+    n *= 2 if full else 1
     if n > MAX_NODES:
         raise ParameterError("mesh", f"{n:.3g} nodes", f"at most {MAX_NODES:.0e} nodes "
                              f"(about {n * NODE_BYTES / 2**30:.3g} GiB)", "the domain is too long "
@@ -100,7 +153,10 @@ def graded_mesh(r_cl: float, h_a: float, ell_ec: float, opts: MeshOptions,
 
     def spacing(x: float) -> float:
         d = max(abs(x - r_cl) - half, 0.0)
-        return min(fine + opts.growth * d, dx_max)
+        base = min(fine + opts.growth * d, dx_max)
+        if graded and xp[0] <= x <= xp[-1]:
+            return min(base, float(np.interp(x, xp, target)))
+        return base
 
     def march(x: float, end: float) -> list[float]:
         sign = 1.0 if end > x else -1.0
