@@ -27,9 +27,12 @@ def run_inline(todo: list[Case], out: str, tracker: Tracker,
         tracker.finish(run_case(case, out, allowed))
 
 
-def _watch_parent(parent: int) -> None:
-    """In a worker: die with the parent. On Linux the kernel sends SIGKILL when the parent dies
-    (PR_SET_PDEATHSIG); elsewhere, and as a fallback, a thread polls the parent's pid."""
+def _init_worker(parent: int, threads: int) -> None:
+    """In a worker: share the cores with the other workers (MKL PARDISO's threads, read when
+    MKL loads, i.e. with the first neo-Hookean case; the user's own setting wins), and die with
+    the parent: on Linux the kernel sends SIGKILL when the parent dies (PR_SET_PDEATHSIG);
+    elsewhere, and as a fallback, a thread polls the parent's pid."""
+    os.environ.setdefault("MKL_NUM_THREADS", str(threads))
     if sys.platform.startswith("linux"):
         try:
             ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
@@ -66,14 +69,15 @@ def run_pool(todo: list[Case], out: str, workers: int, tracker: Tracker,
 
     At most ``workers`` cases are submitted at a time, so the ones in flight are the ones
     running: if a worker process dies, only they are failed and the pool is replaced. The
-    workers die with this process (_watch_parent), and an interrupt ends them (_end_pool).
+    workers die with this process (_init_worker), and an interrupt ends them (_end_pool).
     """
     queue = deque(todo)
     n = min(workers, len(todo))
 
     def new_pool() -> ProcessPoolExecutor:
         return ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=_watch_parent, initargs=(os.getpid(),))
+                                   initializer=_init_worker,
+                                   initargs=(os.getpid(), max(1, (os.cpu_count() or 1) // n)))
 
     pool = new_pool()
     running: dict[Future, Case] = {}
