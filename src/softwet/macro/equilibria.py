@@ -99,8 +99,8 @@ class MacroSolver:
 
     def _predict(self, t: float) -> None:
         """Secant predictor in log ell_ec from the last two converged states on this mesh (the
-        current state is the last one): halves the Newton iterations of chain and continuation
-        steps (docs/benchmarks.md)."""
+        current state is the last one). Without it the direct attempts of a half-decade chain
+        step failed and fell back on a continuation (docs/benchmarks.md)."""
         x = self.gf.vec.FV().NumPy()
         if len(self.converged) < 2:
             return
