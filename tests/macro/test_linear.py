@@ -208,3 +208,52 @@ def test_unbalanced_load_raises():
     cosine_load_coefficients(k, W, 1.0, point_force=1.0, pressure=1.0)  # balanced: fine
     with pytest.raises(ValueError, match="net vertical load"):
         cosine_load_coefficients(k, W, 1.0, point_force=1.0, pressure=1.0 + 1e-9)
+
+
+# -- the axisymmetric oracle (LinearCylinder) ---------------------------------------------------------
+def test_cylinder_series_tends_to_the_hankel_transform_of_a_wide_cylinder():
+    """On a wide cylinder the Fourier-Bessel series is a Riemann sum of the Hankel integral
+    xi(r) = int c(k) f^(k) J0(k r) k dk, f^ the Hankel transform of the ring force and the
+    pressure, computed here by Gauss quadrature (another path to the same solution)."""
+    from scipy.special import j0, j1
+
+    from softwet.macro.linear import LinearCylinder
+
+    G, H, gs, R, F = 100.0, 8.0, 10.0, 1.0, 1.0
+    W, k_max = 64.0, 300.0
+    cyl = LinearCylinder(G, W, H, gs)
+    n = int(k_max * W / np.pi)
+    r = np.array([0.0, 0.5, 1.5, 3.0])
+    series = cyl.surface_displacement(r, R, n_modes=n)
+    # 16-point Gauss-Legendre on 600 panels up to the series' last wavenumber (J0(k r) turns
+    # over once per 2 pi / r >= 2 in k: 4 panels per turn)
+    x, w = np.polynomial.legendre.leggauss(16)
+    edges = np.linspace(0.0, cyl.drop_coefficients(R, n_modes=n)[0][-1], 601)
+    mid, half = (edges[1:] + edges[:-1]) / 2, np.diff(edges) / 2
+    k = (mid[:, None] + half[:, None] * x).ravel()
+    wk = (half[:, None] * w).ravel()
+    fh = F * R * j0(k * R) - 2 * F * j1(k * R) / k
+    hankel = (wk * cyl.mode_response(k) * fh * k) @ j0(np.outer(k, r))
+    assert np.max(np.abs(series - hankel)) < 3e-4 * np.max(np.abs(series))
+    assert series[0] < 0 < cyl.surface_displacement(np.array([R]), R)[0]  # pressed in, pulled up
+
+
+def test_cylinder_modes_meet_the_wall_and_the_load_balances():
+    from scipy.special import j0, j1
+
+    from softwet.macro.linear import LinearCylinder, bessel_load_coefficients
+
+    cyl = LinearCylinder(G=1.0, radius=8.0, depth=8.0, gamma_s=1.0)
+    k, f = cyl.drop_coefficients(1.0, n_modes=50)
+    assert np.max(np.abs(j1(k * 8.0))) < 1e-12              # u_r = sigma_rz = 0 at the wall
+    # the Dini coefficients of the pressure part against quadrature of int f J0 r dr / weight
+    r = np.linspace(0.0, 1.0, 20001)
+    quadr = [np.trapezoid(-2.0 * j0(kk * r) * r, r) for kk in k[:5]]
+    mine = bessel_load_coefficients(k[:5], 8.0, 1.0, 1.0, 2.0) * 32.0 * j0(k[:5] * 8.0) ** 2
+    assert np.allclose(mine - 1.0 * j0(k[:5]), quadr, rtol=1e-6, atol=1e-9)
+    with pytest.raises(ValueError, match="net vertical load"):
+        bessel_load_coefficients(k, 8.0, 1.0, 1.0, 1.0)
+    with pytest.raises(ParameterError, match="radius"):
+        LinearCylinder(G=1.0, radius=-1.0, depth=8.0)
+    with pytest.raises(ParameterError, match="R"):
+        cyl.drop_coefficients(9.0)

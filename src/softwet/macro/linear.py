@@ -66,7 +66,8 @@ import numpy.typing as npt
 
 from softwet.errors import ParameterError
 
-__all__ = ["LinearLayer", "drop_surface_displacement", "cosine_load_coefficients"]
+__all__ = ["LinearLayer", "LinearCylinder", "drop_surface_displacement",
+           "cosine_load_coefficients", "bessel_load_coefficients"]
 
 _KH_SWITCH = 1.0  # below: Taylor-series fundamental basis; above: bounded exponentials
 _N_TAYLOR = 32  # s <= 1: the truncated terms are < 1 / 32! ~ 4e-36
@@ -264,3 +265,93 @@ def drop_surface_displacement(
     """Convenience wrapper: the linear surface displacement xi(X) of a layer under a 2D drop."""
     layer = LinearLayer(G=G, width=width, depth=depth, gamma_s=gamma_s)
     return layer.surface_displacement(X, R, gamma_LV=gamma_LV, theta_deg=theta_deg, n_modes=n_modes)
+
+
+# -- the axisymmetric drop on a finite cylinder (issue 13) ---------------------------------------------
+def bessel_load_coefficients(k: np.ndarray, radius: float, R: float, line_force: float,
+                             pressure: float) -> np.ndarray:
+    """Fourier-Bessel coefficients (modes J0(k r) with J1(k radius) = 0) of an upward line force
+    on the circle r = R and a downward pressure on r < R. Raises ``ValueError`` for a net force
+    (as ``cosine_load_coefficients``): the uniform mode would hide it."""
+    from scipy.special import j0, j1
+
+    net = 2 * math.pi * R * line_force - math.pi * R**2 * pressure
+    scale = 2 * math.pi * R * abs(line_force) + math.pi * R**2 * abs(pressure)
+    if abs(net) > 1e-12 * scale:
+        raise ValueError(f"net vertical load {net!r} is not zero (relative 1e-12 of {scale!r})")
+    k = np.asarray(k, float)
+    weight = radius**2 * j0(k * radius) ** 2 / 2   # int_0^W J0(k r)^2 r dr where J1(k W) = 0
+    return (line_force * R * j0(k * R) - pressure * R * j1(k * R) / k) / weight
+
+
+@dataclass(frozen=True)
+class LinearCylinder:
+    r"""Incompressible linear-elastic cylinder :math:`r\in[0,W]`, :math:`z\in[-H,0]` (W = radius,
+    H = depth), clamped below, its wall sliding (:math:`u_r=0`, :math:`\sigma_{rz}=0` at r = W),
+    surface tension gamma_s, under an axisymmetric drop: the oracle of the axisymmetric model.
+
+    With the Stokes stream function :math:`\psi=rJ_1(kr)\phi(z)`: :math:`u_r=-J_1(kr)\phi'`,
+    :math:`u_z=kJ_0(kr)\phi` (incompressible by construction) and
+    :math:`E^2(rJ_1\phi)=rJ_1(\phi''-k^2\phi)`, so :math:`E^4\psi=0` is the plane mode's ODE
+    :math:`(d^2/dz^2-k^2)^2\phi=0`. The momentum balance gives :math:`P=GJ_0(\phi'''-k^2\phi')/k`,
+    hence :math:`\sigma_{rz}=-GJ_1(\phi''+k^2\phi)` and
+    :math:`\sigma_{zz}=GJ_0[2k\phi'-(\phi'''-k^2\phi')/k]`; :math:`J_0(kr)` is an eigenfunction of
+    the axisymmetric surface Laplacian with eigenvalue :math:`-k^2`. These are the plane mode's
+    conditions with :math:`\phi\to-\phi`, so each Fourier-Bessel mode :math:`\xi_nJ_0(k_nr)` has
+    the plane compliance :math:`\xi_n/f_n` (``LinearLayer.mode_response``), and the wall
+    conditions hold for :math:`J_1(k_nW)=0`.
+
+    The drop: a line force :math:`F=\gamma_{LV}\sin\theta` per unit length of the circle r = R and
+    the spherical cap's Laplace pressure :math:`P=2\gamma_{LV}\sin\theta/R` on r < R. The net force
+    :math:`2\pi RF-\pi R^2P` is zero and the k = 0 mode (a uniform pressure) carries no
+    displacement; :math:`f_n=[FRJ_0(k_nR)-PRJ_1(k_nR)/k_n]/(W^2J_0(k_nW)^2/2)` (a Dini series).
+    As in the plane, the horizontal pull :math:`\gamma_{LV}\cos\theta` is not modelled: exact for
+    theta = 90 deg only.
+    """
+
+    G: float
+    radius: float
+    depth: float
+    gamma_s: float = 0.0
+
+    def __post_init__(self) -> None:
+        _positive("radius", self.radius)
+        self._layer()   # validates G, depth and gamma_s
+
+    def _layer(self) -> LinearLayer:
+        """The plane layer whose modes these are (its width plays no part in them)."""
+        return LinearLayer(self.G, 2 * self.radius, self.depth, self.gamma_s)
+
+    def mode_response(self, k: npt.ArrayLike) -> np.ndarray:
+        """xi_n / f_n: the plane compliance (the modes share their depth problem)."""
+        return self._layer().mode_response(k)
+
+    def drop_coefficients(self, R: float, gamma_LV: float = 1.0, theta_deg: float = 90.0,
+                          n_modes: int = 20000) -> tuple[np.ndarray, np.ndarray]:
+        """(k_n, f_n), n = 1..n_modes: the Fourier-Bessel coefficients of the vertical load."""
+        from scipy.special import jn_zeros
+
+        self._layer()._check_drop(R, gamma_LV, theta_deg, n_modes)
+        if R >= self.radius:
+            raise ParameterError("R", R, f"0 < R < radius = {self.radius!r}", "the contact line "
+                                 "inside the cylinder")
+        k = jn_zeros(1, n_modes) / self.radius
+        F = gamma_LV * math.sin(math.radians(theta_deg))
+        return k, bessel_load_coefficients(k, self.radius, R, F, 2 * F / R)
+
+    def surface_displacement(self, r: npt.ArrayLike, R: float, gamma_LV: float = 1.0,
+                             theta_deg: float = 90.0, n_modes: int = 20000) -> np.ndarray:
+        """xi(r) = sum_n xi_n J0(k_n r) for r in [0, radius] (shape kept)."""
+        from scipy.special import j0
+
+        r = np.asarray(r, float)
+        if not np.all(np.isfinite(r)) or np.any(r < 0) or np.any(r > self.radius * (1 + 1e-12)):
+            raise ParameterError("r", r, f"finite values in [0, radius] = [0, {self.radius!r}]")
+        k, f = self.drop_coefficients(R, gamma_LV, theta_deg, n_modes)
+        xi_n = self.mode_response(k) * f
+        flat = r.ravel()
+        out = np.empty(flat.size)
+        step = max(1, _CHUNK // k.size)
+        for i in range(0, flat.size, step):
+            out[i : i + step] = j0(np.outer(flat[i : i + step], k)) @ xi_n
+        return out.reshape(r.shape)
