@@ -125,6 +125,56 @@ class Plane(Geometry):
         return gamma_LV * xp.sin(theta) / r
 
 
+class Axisymmetric(Geometry):
+    """A round drop on a substrate symmetric about the axis s = 0 (issue 13): s is the radius.
+
+    Not yet in GEOMETRIES: the models' boundary conditions, prestretch and axis regularity are
+    still plane only, and ``geometry()`` refuses what they do not support.
+    """
+
+    name: ClassVar[str] = "axisymmetric"
+
+    def measure(self, s: Any, xp: Any = np) -> Any:
+        """2 pi s: the circumference of the circle of radius s."""
+        return 2 * math.pi * s
+
+    def out_of_plane_stretch(self, X: Any, x: Any, xp: Any = np) -> Any:
+        """The hoop stretch x / X of the circle through the material point."""
+        return x / X
+
+    def nodal_weights(self, x: np.ndarray) -> np.ndarray:
+        """Exact weights of hat functions on 2 pi r dr: sum(w * h) is the integral of the linear
+        interpolant of h over the disc (element [a, b]: 2 pi (b - a)(2a + b)/6 and (a + 2b)/6)."""
+        a, b = x[:-1], x[1:]
+        w = np.zeros_like(x)
+        w[:-1] += (b - a) * (2 * a + b) / 6
+        w[1:] += (b - a) * (a + 2 * b) / 6
+        return 2 * math.pi * w
+
+    def cap_volume(self, r: float, theta: float) -> float:
+        """Volume of a spherical cap of contact radius r at angle theta (rad):
+        pi h (3 r^2 + h^2) / 6 with the apex height h = r (1 - cos theta) / sin theta."""
+        h = r * (1 - math.cos(theta)) / math.sin(theta)
+        return math.pi * h * (3 * r**2 + h**2) / 6
+
+    def cap_half_width(self, volume: float, theta: float) -> float:
+        return (volume / self.cap_volume(1.0, theta)) ** (1 / 3)
+
+    def cap_surface(self, r: float, theta: float) -> float:
+        """Area of the spherical cap, 2 pi rho^2 (1 - cos theta), rho = r / sin theta."""
+        return 2 * math.pi * (r / math.sin(theta)) ** 2 * (1 - math.cos(theta))
+
+    def bulk_invariants(self, F: Any, X: Any, x: Any, xp: Any) -> tuple[Any, Any]:
+        """The 3D deformation gradient is diag(F, x / X) (meridional plane, hoop):
+        I_1 - 3 = tr F F^T + (x / X)^2 - 3, J = det F x / X."""
+        hoop = self.out_of_plane_stretch(X, x, xp)
+        return xp.InnerProduct(F, F) + hoop**2 - 3, xp.Det(F) * hoop
+
+    def laplace_pressure(self, gamma_LV: Any, r: Any, theta: Any, xp: Any = math) -> Any:
+        """2 gamma_LV / rho = 2 gamma_LV sin(theta) / r (two equal principal curvatures)."""
+        return 2 * gamma_LV * xp.sin(theta) / r
+
+
 #: the geometries by name (``geometry=`` in both models)
 GEOMETRIES: dict[str, Geometry] = {g.name: g for g in (Plane(),)}
 
