@@ -63,6 +63,11 @@ def test_axisymmetric_invariants_of_an_equibiaxial_stretch():
     assert Axisymmetric().area_stretch(1.1, X, x) == pytest.approx(1.1 * lam)
 
 
-def test_axisymmetric_is_refused_until_the_models_support_it():
+def test_geometries_by_name_and_the_mesoscopic_refusal():
+    assert geometry("axisymmetric") == Axisymmetric() and geometry(Plane()) == Plane()
     with pytest.raises(ParameterError, match="geometry"):
-        geometry("axisymmetric")
+        geometry("spherical")
+    from softwet.meso import MesoParams
+
+    with pytest.raises(ParameterError, match="not implemented yet"):
+        MesoParams(geometry="axisymmetric")

@@ -69,7 +69,10 @@ class MacroSolver:
         refine_opts, newton_opts = _options(refine_opts, newton_opts)
         refine_opts.check_resolution(params.width)
         self.params, self.refine_opts, self.newton_opts = params, refine_opts, newton_opts
-        self.mesh = structured_mesh(params.width, params.depth, refine_opts.nx, params.full_domain)
+        # the plane's full width, or twice the radius around an axis, at the same element size
+        extent = 2 * params.geom.substrate_extent(params.width)
+        self.mesh = structured_mesh(extent, params.depth, round(refine_opts.nx * extent / params.width),
+                                    params.full_domain)
         self.model = MacroModel(self.mesh, params)
         self.enriched = MacroModel(self.mesh, params, order=3)
         self.gf = ng.GridFunction(self.model.fes, autoupdate=True)
@@ -311,18 +314,21 @@ class MacroSolver:
         n = self.model.numbers(self.gf)
         th = n["theta"]
         lam_i, lam_o = math.hypot(n["a_i"], n["b_i"]), math.hypot(n["a_o"], n["b_o"])
+        # the surface energies' argument: the area stretch (the hoop stretch r / R is continuous)
+        geom = self.params.geom
+        J_i, J_o = geom.area_stretch(lam_i, 1.0, n["r"]), geom.area_stretch(lam_o, 1.0, n["r"])
         d_SL = np.array([n["a_i"], n["b_i"]]) / lam_i
         d_SV = np.array([n["a_o"], n["b_o"]]) / lam_o
         xi_tip = float(self.gf.components[0](self.mesh(1.0, 0.0))[1])
         phi_SL, phi_SV = math.atan2(n["b_i"], n["a_i"]), math.atan2(n["b_o"], n["a_o"])
         return {"theta_L_deg": math.degrees(th), "r": n["r"], "ell_ec_over_r": self.ell_ec / n["r"],
                 "ridge_height": xi_tip, "lam_SL": lam_i, "lam_SV": lam_o,
-                "mu_SL": float(s.mu_SL(lam_i)), "mu_SV": float(s.mu_SV(lam_o)),
-                "Upsilon_SL": float(s.Upsilon_SL(lam_i)), "Upsilon_SV": float(s.Upsilon_SV(lam_o)),
+                "mu_SL": float(s.mu_SL(J_i)), "mu_SV": float(s.mu_SV(J_o)),
+                "Upsilon_SL": float(s.Upsilon_SL(J_i)), "Upsilon_SV": float(s.Upsilon_SV(J_o)),
                 "phi_SL_deg": math.degrees(phi_SL), "phi_SV_deg": math.degrees(phi_SV),
-                "theta_neumann_deg": s.theta_neumann(lam_i, lam_o, math.tan(phi_SV),
+                "theta_neumann_deg": s.theta_neumann(J_i, J_o, math.tan(phi_SV),
                                                      math.tan(phi_SL)),
-                "neumann_residual": s.neumann_residual(th, lam_i, lam_o, d_SL, d_SV)}
+                "neumann_residual": s.neumann_residual(th, J_i, J_o, d_SL, d_SV)}
 
     def profiles(self) -> dict[str, np.ndarray]:
         """Surface fields against X: both ends and the middle of every surface segment.
@@ -350,8 +356,12 @@ class MacroSolver:
         Xs = np.stack([X[:-1], X[:-1] + d / 2, X[1:]], axis=1).ravel()
         lam = np.linalg.norm(tangents, axis=2).ravel()
         lam_inf = self.params.surface.lam_inf
-        return {"X": Xs, "x": Xs + U[:, 0], "xi": U[:, 1], "u_rel": U[:, 0] - (lam_inf - 1) * Xs,
-                "lam": lam}
+        x = Xs + U[:, 0]
+        on_axis = Xs <= 0   # the hoop stretch x / X -> lam there (regularity): J = lam^2
+        J = self.params.geom.area_stretch(lam, np.where(on_axis, 1.0, Xs),
+                                          np.where(on_axis, lam, x))
+        return {"X": Xs, "x": x, "xi": U[:, 1], "u_rel": U[:, 0] - (lam_inf - 1) * Xs,
+                "lam": lam, "J": J}
 
     def grid_lines(self, half: float = 0.3, n_lines: int = 13, n_samples: int = 201
                    ) -> dict[str, np.ndarray]:
@@ -361,7 +371,7 @@ class MacroSolver:
         Lines X = const and Y = const of the reference state, mapped by x = X + U(X): the view of
         fig:tangential (top row). Returns arrays of shape (2 n_lines, n_samples) for x and y.
         """
-        X0, X1 = 1.0 - half, min(1.0 + half, self.params.width / 2)
+        X0, X1 = 1.0 - half, min(1.0 + half, self.params.geom.substrate_extent(self.params.width))
         Y0 = max(-2 * half, -self.params.depth)
         s = np.linspace(0.0, 1.0, n_samples)
         lines = [(np.full_like(s, X), Y0 + (0 - Y0) * s) for X in np.linspace(X0, X1, n_lines)]
@@ -378,9 +388,9 @@ class MacroSolver:
         prm = self.params
         geom, s = prm.geom, prm.surface
         prof = self.profiles()
-        ref_area = prm.width * prm.depth
+        ref_area = e["reference_area"]
         history = [r for st in self.newton_stats for r in st.residuals]
-        check_admissible(s, q["theta_L_deg"], prof["lam"], f"ell_ec = {self.ell_ec:.4g}", history)
+        check_admissible(s, q["theta_L_deg"], prof["J"], f"ell_ec = {self.ell_ec:.4g}", history)
         # first-order convergence in the element size: the last change estimates the error
         free = [st.theta_L_deg for st in self.levels if st.angle in ("mu", "prescribed")]
         err = abs(free[-1] - free[-2]) if len(free) >= 2 else float("nan")
@@ -389,8 +399,7 @@ class MacroSolver:
         # the chord and the deformed wetted surface
         wet = np.abs(prof["X"]) <= 1.0
         x_wet, sink = prof["x"][wet], q["ridge_height"] - prof["xi"][wet]
-        mirror = 1.0 if prm.full_domain else 2.0
-        volume = geom.cap_volume(r, th) + mirror * float(
+        volume = geom.cap_volume(r, th) + self.model.mirror * float(
             np.trapezoid(sink * geom.measure(x_wet), x_wet))
         e_LV = s.gamma_LV * geom.cap_surface(r, th)
         flat = self.model.flat_energy()

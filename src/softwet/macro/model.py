@@ -122,14 +122,22 @@ class MacroModel:
         ds_wet, ds_dry = ng.ds("wet", bonus_intorder=2), ng.ds("dry", bonus_intorder=2)
         a += w_i * (rp[0] - ai) * tai * ds_wet + w_i * (rp[1] - bi) * tbi * ds_wet
         a += w_o * (rp[0] - ao) * tao * ds_dry + w_o * (rp[1] - bo) * tbo * ds_dry
-        # theta row: eq:mueq, or theta = theta0 (prescribed, or held on meshes too coarse for it)
-        lam_i, lam_o = ng.sqrt(ai * ai + bi * bi), ng.sqrt(ao * ao + bo * bo)
+        # theta row: eq:mueq, or theta = theta0 (prescribed, or held on meshes too coarse for it);
+        # mu of the area stretch J: around an axis lam_s times the hoop stretch r / R, which is
+        # continuous, so the jump is one of lam_s (docs/macro.md)
+        lam_i = geom.area_stretch(ng.sqrt(ai * ai + bi * bi), 1.0, r, ng)
+        lam_o = geom.area_stretch(ng.sqrt(ao * ao + bo * bo), 1.0, r, ng)
         m = self.mu_active
         a += (m * (mu(lam_o, self.gamma_SV1) - mu(lam_i, s.gamma_SL1))
               + (1 - m) * (th - self.theta0)) * tth * clR
         self.form = a
 
     # -- bookkeeping ---------------------------------------------------------------------------
+    @property
+    def mirror(self) -> float:
+        """2 where the mesh is the half of a mirror-symmetric substrate, else 1."""
+        return 2.0 if self.params.geom.mirrored and not self.params.full_domain else 1.0
+
     def number_dofs(self) -> np.ndarray:
         """Global dof numbers of the six scalar unknowns (NUMBERS order)."""
         return np.array([self.fes.Range(2 + k).start for k in range(len(NUMBERS))])
@@ -139,15 +147,18 @@ class MacroModel:
         self.d_out.Set(d_out)
 
     def homogeneous_state(self, gf: ng.GridFunction) -> None:
-        """The prestretched substrate before the drop: x = lam X, y = Y / lam, p = G / lam^2.
+        """The prestretched substrate before the drop: x = lam X, y = t Y, p = G t^2, with the
+        thickness stretch t of the geometry's prestretch (1 / lam in plane strain, 1 / lam^2
+        equibiaxially).
 
-        p makes the flat surface traction free (sigma_yy = G / lam^2 - p = 0); theta starts at
+        p makes the flat surface traction free (sigma_yy = G t^2 - p = 0); theta starts at
         Young's angle at the prestretch.
         """
         lam = self.params.surface.lam_inf
+        t = self.params.geom.prestretch(lam)[1]
         comps = gf.components
-        comps[0].Set(ng.CF(((lam - 1) * ng.x, (1 / lam - 1) * ng.y)))
-        comps[1].Set(self.G.Get() / lam**2)
+        comps[0].Set(ng.CF(((lam - 1) * ng.x, (t - 1) * ng.y)))
+        comps[1].Set(self.G.Get() * t**2)
         theta = self.params.prescribed_angle or self.params.theta_Y_inf_deg
         for k, val in enumerate([math.radians(theta), lam, lam, 0.0, lam, 0.0]):
             comps[2 + k].vec[0] = val
@@ -160,7 +171,7 @@ class MacroModel:
         u, p = gf.components[0], gf.components[1]
         W, e_wet, e_dry = energy_densities(u, p, self.params, self.params.G)
         mesh = self.mesh
-        mirror = 1.0 if self.params.full_domain else 2.0
+        mirror = self.mirror
         el = mirror * ng.Integrate(W, mesh, order=2 * self.order)
         wet = mirror * ng.Integrate(e_wet, mesh, definedon=mesh.Boundaries("wet"), order=8)
         dry = mirror * ng.Integrate(e_dry, mesh, definedon=mesh.Boundaries("dry"), order=8)
@@ -168,7 +179,10 @@ class MacroModel:
         det = geom.bulk_invariants(ng.Id(2) + ng.Grad(u), ng.x, ng.x + u[0], ng)[1]
         area = mirror * ng.Integrate(weighted(det, geom.measure(ng.x, ng)), mesh,
                                      order=2 * self.order)
-        return {"elastic": el, "surface_SL": wet, "surface_SV": dry, "area": area}
+        ref = mirror * ng.Integrate(weighted(ng.CF(1.0), geom.measure(ng.x, ng)), mesh,
+                                    order=2 * self.order)
+        return {"elastic": el, "surface_SL": wet, "surface_SV": dry, "area": area,
+                "reference_area": ref}
 
     def flat_energy(self) -> float:
         """Energy of the flat prestretched substrate without drop (the whole surface dry), by the
@@ -178,7 +192,6 @@ class MacroModel:
         u, p = gf.components[0], gf.components[1]
         W, _, e_dry = energy_densities(u, p, self.params, self.params.G)
         mesh = self.mesh
-        mirror = 1.0 if self.params.full_domain else 2.0
         el = ng.Integrate(W, mesh, order=2 * self.order)
         dry = ng.Integrate(e_dry, mesh, definedon=mesh.Boundaries("wet|dry"), order=8)
-        return mirror * (el + dry)
+        return self.mirror * (el + dry)

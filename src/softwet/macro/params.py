@@ -29,8 +29,8 @@ class MacroParams:
     surface: SurfaceEnergies = field(default_factory=SurfaceEnergies)
     ell_ec: float = param(0.1, "elastocapillary length gamma_LV / G [R]", lo=1e-4, hi=1e4,
                           why="the range where the model is tested")
-    width: float = param(8.0, "width of the reference substrate [R]; the contact lines sit at "
-                         "X = +-R", lo=2.5, hi=256,
+    width: float = param(8.0, "width of the reference substrate [R] (axisymmetric: its radius); "
+                         "the contact lines sit at X = +-R", lo=2.5, hi=256,
                          why="the substrate must reach beyond the contact lines X = +-R")
     depth: float = param(8.0, "depth of the reference substrate [R]", lo=0, hi=256,
                          lo_open=True)
@@ -43,6 +43,11 @@ class MacroParams:
 
     def __post_init__(self) -> None:
         check(self)
+        if self.full_domain and not self.geom.mirrored:
+            raise ParameterError("full_domain", True, "False for the geometry "
+                                 f"{self.geometry!r}", "its domain is bounded by the axis")
+        if self.geometry != "plane":
+            self.surface.check_stretch(self.J_inf, "lam_inf^2 (the area prestretch)")
         if (self.prescribed_angle is None and self.surface.gamma_SL1 == 0
                 and self.surface.gamma_SV1 == 0):
             raise ParameterError("prescribed_angle", None, "an angle in degrees",
@@ -60,9 +65,15 @@ class MacroParams:
         return self.surface.gamma_LV / self.ell_ec
 
     @property
+    def J_inf(self) -> float:
+        """Area stretch of the prestretched surface (lam_inf in the plane, lam_inf^2 around an
+        axis): the argument of the surface energies far away (eq:rheology with lam -> J)."""
+        return self.geom.prestretch(self.surface.lam_inf)[0]
+
+    @property
     def theta_Y_inf_deg(self) -> float:
         """Young's angle (deg) at the prestretch: the rigid limit (claims.md item 1)."""
-        return self.surface.theta_Y_inf_deg
+        return float(self.surface.theta_Y(self.J_inf))
 
     def with_(self, **changes: Any) -> MacroParams:
         """A copy with fields changed; SurfaceEnergies fields may be given directly."""

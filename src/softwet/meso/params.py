@@ -48,6 +48,9 @@ def energy_parameters(p: Mapping[str, Any]) -> dict[str, Any]:
             "du_inf": 1 - 1 / p["lam_inf"]}  # eq:winklerstretch, lam_inf = 1 / (1 - u'_inf)
 
 
+#: the geometries the mesoscopic energy supports so far (GEOMETRIES has more)
+MESO_GEOMETRIES = ("plane",)
+
 @dataclass(frozen=True)
 class ContinuationParameter:
     """A parameter that branches follow: continued in log(value) if ``log``."""
@@ -121,11 +124,17 @@ class MesoParams:
     full_domain: bool = param(False, "solve on the whole domain (default: half domain, mirror "
                               "symmetry)")
     geometry: str = param("plane", "geometry of the drop", choices=tuple(GEOMETRIES))
+    # (MESO_GEOMETRIES below: the ones this model supports so far)
     potential: str = param("vdw", "wetting potential (softwet.physics.wetting)",
                            choices=tuple(POTENTIALS))
 
     def __post_init__(self) -> None:
         check(self)
+        if self.geometry not in MESO_GEOMETRIES:
+            raise ParameterError("geometry", self.geometry, " or ".join(MESO_GEOMETRIES) +
+                                 " in the mesoscopic model", "the axisymmetric thin-film "
+                                 "equations are not implemented yet (the neo-Hookean model, "
+                                 "softwet macro, has them)")
         theta = self.surface.theta_Y_inf_deg
         if not THETA_MIN - 1e-9 <= theta <= THETA_MAX + 1e-9:
             given = self.surface.theta_Y0

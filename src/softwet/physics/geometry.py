@@ -16,7 +16,11 @@ A geometry is one object. Each model's energy consumes it and nothing else geome
 * ``nodal_weights(x)``: lumped quadrature weights of piecewise-linear fields on nodes x
   (liquid volume, Winkler energy, mass matrix of the dynamics);
 * the drop's cap: ``cap_volume``, ``cap_surface``, ``cap_half_width``, ``cap_height`` and the
-  Laplace pressure ``laplace_pressure`` of a circular cap (plane) meeting the base at angle theta.
+  Laplace pressure ``laplace_pressure`` of a circular cap (plane) meeting the base at angle theta;
+* the substrate: ``prestretch(lam)``, the area stretch and the thickness stretch of the
+  prestretched flat substrate (uniaxial in plane strain, equibiaxial around an axis);
+  ``substrate_extent(width)``, the reference extent from the symmetry line or axis; and
+  ``mirrored``, whether that half is mirrored to make the whole.
 
 Functions taking ``xp`` work on numpy arrays, sympy symbols and NGSolve coefficient functions
 alike (the meso energy is built symbolically, the neo-Hookean one in NGSolve), so each
@@ -38,8 +42,15 @@ class Geometry:
     """Interface of a geometry (see the module docstring); instances are stateless."""
 
     name: ClassVar[str] = ""
+    mirrored: ClassVar[bool] = True
 
     def measure(self, s: Any, xp: Any = np) -> Any:
+        raise NotImplementedError
+
+    def prestretch(self, lam: float) -> tuple[float, float]:
+        raise NotImplementedError
+
+    def substrate_extent(self, width: float) -> float:
         raise NotImplementedError
 
     def out_of_plane_stretch(self, X: Any, x: Any, xp: Any = np) -> Any:
@@ -87,9 +98,18 @@ class Plane(Geometry):
     """The paper's geometry: a 2D drop (a liquid ridge) on a plane-strain substrate."""
 
     name: ClassVar[str] = "plane"
+    mirrored: ClassVar[bool] = True
 
     def measure(self, s: Any, xp: Any = np) -> Any:
         return 1
+
+    def prestretch(self, lam: float) -> tuple[float, float]:
+        """Uniaxial in plane strain: area stretch lam, thickness 1 / lam (incompressible)."""
+        return lam, 1 / lam
+
+    def substrate_extent(self, width: float) -> float:
+        """The half width: the substrate is X in [-width/2, width/2]."""
+        return width / 2
 
     def out_of_plane_stretch(self, X: Any, x: Any, xp: Any = np) -> Any:
         return 1
@@ -127,16 +147,25 @@ class Plane(Geometry):
 
 class Axisymmetric(Geometry):
     """A round drop on a substrate symmetric about the axis s = 0 (issue 13): s is the radius.
-
-    Not yet in GEOMETRIES: the models' boundary conditions, prestretch and axis regularity are
-    still plane only, and ``geometry()`` refuses what they do not support.
+    The neo-Hookean model supports it; the mesoscopic one refuses it (meso/params.py) until
+    its radial thin-film equations exist.
     """
 
     name: ClassVar[str] = "axisymmetric"
+    mirrored: ClassVar[bool] = False
 
     def measure(self, s: Any, xp: Any = np) -> Any:
         """2 pi s: the circumference of the circle of radius s."""
         return 2 * math.pi * s
+
+    def prestretch(self, lam: float) -> tuple[float, float]:
+        """Equibiaxial (lam in every direction of the surface; a uniaxial stretch would break
+        the symmetry): area stretch lam^2, thickness 1 / lam^2 (incompressible)."""
+        return lam**2, lam**-2
+
+    def substrate_extent(self, width: float) -> float:
+        """The cylinder's radius: r in [0, width] (W = H = 8R by default, as in the plane)."""
+        return width
 
     def out_of_plane_stretch(self, X: Any, x: Any, xp: Any = np) -> Any:
         """The hoop stretch x / X of the circle through the material point."""
@@ -176,7 +205,7 @@ class Axisymmetric(Geometry):
 
 
 #: the geometries by name (``geometry=`` in both models)
-GEOMETRIES: dict[str, Geometry] = {g.name: g for g in (Plane(),)}
+GEOMETRIES: dict[str, Geometry] = {g.name: g for g in (Plane(), Axisymmetric())}
 
 
 def geometry(name: str | Geometry) -> Geometry:
