@@ -176,3 +176,20 @@ def test_both_models_print_the_shared_vocabulary(eq_run) -> None:
     assert nh["theta_Y_inf_deg"] == pytest.approx(meso["theta_Y_inf_deg"], rel=1e-14)
     for out in (nh, meso):
         assert out["converged"] is True and out["energy"] > 0 and out["volume"] > 0
+
+
+def test_axisymmetric_equilibrium(tmp_path) -> None:
+    res = invoke("macro", "equilibrium", "--geometry", "axisymmetric", "--levels", "1",
+                 "--ell-resolution", "0", "--ell-ec", "0.3", "--json", "--out",
+                 str(tmp_path / "axi.nc"), "--plot", str(tmp_path / "axi.png"))
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.stdout)
+    assert out["params"]["geometry"] == "axisymmetric" and out["converged"] is True
+    assert out["pressure"] == pytest.approx(2 * math.sin(math.radians(out["theta_L_deg"]))
+                                            / out["r"])   # two curvatures
+    assert abs(out["substrate_area_change"]) < 1e-8
+    ds = read_netcdf(tmp_path / "axi.nc")
+    assert ds.attrs["geometry"] == "axisymmetric" and float(ds["X"].max()) == pytest.approx(8.0)
+    assert (tmp_path / "axi.png").stat().st_size > 1000
+    res = invoke("macro", "equilibrium", "--geometry", "axisymmetric", "--full-domain")
+    assert res.exit_code == 2 and "full_domain" in res.stderr
