@@ -16,11 +16,13 @@ pytestmark = pytest.mark.slow
 RATIOS = (1 / 3, 1.0, 3.0)        # gamma_SV^1 / gamma_SL^1 of fig:transition
 
 
+@pytest.mark.parametrize("geometry", ["plane", "axisymmetric"])
 @pytest.mark.parametrize("lam_inf", [1.0, 1.2])
 @pytest.mark.parametrize("ratio", RATIOS)
-def test_rigid_limit_is_young_at_the_prestretch(ratio, lam_inf):
-    """claims.md item 1 at ell_ec / R = 1e-3; Neumann and eq:mueq hold at the deepest level."""
-    res = equilibrium(ell_ec=1e-3, gamma_SV1=ratio / 3, lam_inf=lam_inf)
+def test_rigid_limit_is_young_at_the_prestretch(ratio, lam_inf, geometry):
+    """claims.md item 1 at ell_ec / R = 1e-3; Neumann and eq:mueq hold at the deepest level.
+    Around an axis Young's angle is that of the area prestretch J = lam_inf^2 (issue 13)."""
+    res = equilibrium(ell_ec=1e-3, gamma_SV1=ratio / 3, lam_inf=lam_inf, geometry=geometry)
     assert abs(res.theta_L_deg - res.params.theta_Y_inf_deg) < 0.1
     assert res.neumann_residual < 1e-3
     assert abs(res.mu_SL - res.mu_SV) < 1e-9
