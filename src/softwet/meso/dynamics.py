@@ -20,11 +20,9 @@ n-1 to node 0 across the period; u = u'_inf x + v with v periodic.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
+import scipy.linalg
 import scipy.sparse as sps
-import scipy.sparse.linalg as spla
 from scipy.linalg.lapack import dgbtrf, dgbtrs
 
 from softwet.errors import ParameterError
@@ -35,14 +33,16 @@ from softwet.meso.params import MesoParams
 NDYN = 4  # h, xi, v, p per node
 
 
-class BandedLU:
-    """LAPACK banded LU of a matrix given as COO triplets (duplicates summed)."""
+SUBNORMAL_GUARD = 1e-200
+BAND = 2 * NDYN - 1  # lower and upper bandwidth of dF/dy + cj dF/dy' (neighbouring nodes)
 
-    def __init__(self, rows: np.ndarray, cols: np.ndarray, vals: np.ndarray, n: int,
-                 b: int) -> None:
-        ab = np.zeros((3 * b + 1, n))  # gbtrf needs b extra rows for the fill-in
-        np.add.at(ab, (2 * b + rows - cols, cols), vals)
-        self.lu, self.piv, info = dgbtrf(ab, b, b)
+
+class BandedLU:
+    """LAPACK banded LU (gbtrf) of a matrix in gbtrf storage ``ab`` (kl = ku = b, the first b
+    rows free for the fill-in): ab[2 b + i - j, j] = A[i, j]."""
+
+    def __init__(self, ab: np.ndarray, b: int = BAND) -> None:
+        self.lu, self.piv, info = dgbtrf(ab, b, b, overwrite_ab=True)
         if info != 0:
             raise np.linalg.LinAlgError(f"singular Jacobian (gbtrf info = {info})")
         self.b = b
@@ -52,6 +52,66 @@ class BandedLU:
         if info != 0:
             raise np.linalg.LinAlgError(f"gbtrs info = {info}")
         return x
+
+
+class PeriodicLU:
+    """The periodic (cyclic block-tridiagonal) Jacobian by bordering: node 0 is the border.
+
+    In the order (nodes 1 .. n-1, node 0) the matrix is [[A11, A12], [A21, A22]] with A11
+    banded (the chain of nodes 1 .. n-1, bandwidth BAND) and the border node 0 coupled to nodes
+    1 and n-1 only. A11 is factorised by gbtrf; X = A11^-1 A12 (4 solves) and the Schur
+    complement S = A22 - A21 X (4 x 4) give x2 = S^-1 (r2 - A21 A11^-1 r1),
+    x1 = A11^-1 r1 - X x2. A11 is the Jacobian with node 0 held fixed (a Dirichlet problem),
+    nonsingular wherever the periodic one is, as far as these systems go; a singular A11 or S
+    raises LinAlgError like a singular Jacobian.
+    """
+
+    def __init__(self, ab11: np.ndarray, a12: tuple[np.ndarray, np.ndarray],
+                 a21: tuple[np.ndarray, np.ndarray], a22: np.ndarray) -> None:
+        n4 = ab11.shape[1]
+        self.lu11 = BandedLU(ab11)
+        A12 = np.zeros((n4, NDYN), order="F")  # couplings of nodes 1 and n-1 to node 0
+        A12[:NDYN], A12[-NDYN:] = a12
+        # The columns of X decay away from the chain's ends, through the subnormal range,
+        # where arithmetic is ~100 times slower (measured 10x on this solve and on every X x2).
+        # A uniform offset 1e-200 |A12| keeps them normal; it changes X by ~1e-200 relative to
+        # the ||A11^-1|| ||A12|| that round-off already perturbs it by.
+        A12 += SUBNORMAL_GUARD * max(np.max(np.abs(A12)), 1.0)
+        self.X = self.lu11.solve(A12)
+        self.a21 = a21  # node 0's couplings to nodes 1 and n-1
+        S = a22 - a21[0] @ self.X[:NDYN] - a21[1] @ self.X[-NDYN:]
+        self.S = scipy.linalg.lu_factor(S, check_finite=False)
+        if not np.all(np.isfinite(self.X)) or np.min(np.abs(np.diag(self.S[0]))) == 0:
+            raise np.linalg.LinAlgError("singular Jacobian (Schur complement of the border)")
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        z = self.lu11.solve(rhs[NDYN:])
+        r2 = rhs[:NDYN] - self.a21[0] @ z[:NDYN] - self.a21[1] @ z[-NDYN:]
+        x2 = scipy.linalg.lu_solve(self.S, r2, check_finite=False)
+        out = np.empty_like(rhs)
+        out[:NDYN] = x2
+        x1 = out[NDYN:]
+        x1[:] = z
+        for k in range(NDYN):  # X x2 column by column: no BLAS call on the long vector
+            x1 -= self.X[:, k] * x2[k]
+        return out
+
+
+def _band(D: np.ndarray, U: np.ndarray, L: np.ndarray) -> np.ndarray:
+    """gbtrf storage (kl = ku = BAND) of the block-tridiagonal matrix with diagonal blocks D
+    (4, 4, m), upper blocks U (rows of node j, columns of node j + 1) and lower blocks L (rows
+    of j + 1, columns of j), (4, 4, m - 1)."""
+    m = D.shape[-1]
+    # ab is Fortran-ordered, as gbtrf wants it: built as its transpose, column NDYN j + c of ab
+    # at [j, c, :]; entry by entry (strided copies beat one fancy-indexed assignment here)
+    abt = np.zeros((m, NDYN, 3 * BAND + 1))
+    for c in range(NDYN):
+        for r in range(NDYN):
+            abt[1:, c, 2 * BAND - NDYN + r - c] = U[r, c]
+            abt[:, c, 2 * BAND + r - c] = D[r, c]
+            abt[:-1, c, 2 * BAND + NDYN + r - c] = L[r, c]
+    ab = abt.reshape(NDYN * m, 3 * BAND + 1).T
+    return ab
 
 
 class MesoDynamics:
@@ -84,6 +144,9 @@ class MesoDynamics:
         idx = NDYN * np.arange(self.n)
         self.algebraic = idx + 3
         self.dirichlet = np.array([] if self.periodic else [2, self.N - 2], dtype=int)
+        self._coo: tuple[np.ndarray, ...] | None = None
+        self._kept_gradient: tuple[np.ndarray, np.ndarray] | None = None
+        self._kept_energy: tuple[np.ndarray, float] | None = None
 
     # -- layout ---------------------------------------------------------------------------------
     def split(self, y: np.ndarray) -> np.ndarray:
@@ -103,10 +166,23 @@ class MesoDynamics:
 
     def _nodal(self, G: np.ndarray) -> np.ndarray:
         """Fold an energy gradient (extended nodes) onto the distinct nodes: (n, 3)."""
-        g = G.reshape(-1, NFIELD)
-        out = np.zeros((self.n, NFIELD))
-        np.add.at(out, self.node, g)
+        return self._fold(G.reshape(-1, NFIELD))
+
+    def _fold(self, a: np.ndarray) -> np.ndarray:
+        """Sum values on the energy's extended nodes (first axis) onto the distinct nodes."""
+        if not self.periodic:
+            return a
+        out = a[:-1].copy()
+        out[0] += a[-1]  # node n is node 0
         return out
+
+    def _gradient(self, y: np.ndarray) -> np.ndarray:
+        """dF/d(h, xi, u) on the distinct nodes, (n, 3); the one of the last linearisation is
+        used if y is where it was (Newton evaluates the residual where it has just linearised)."""
+        kept, self._kept_gradient = self._kept_gradient, None  # used once at most
+        if kept is not None and np.array_equal(kept[0], y):
+            return kept[1]
+        return self._nodal(self.energy.gradient(self.energy_state(y), self.par))
 
     # -- mobility -------------------------------------------------------------------------------
     def _mobility(self, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -117,16 +193,22 @@ class MesoDynamics:
         dQ = he**2 / eta
         return (Q[:-1] + Q[1:]) / (2 * self.dx), np.stack([dQ[:-1], dQ[1:]], 1) / (2 * self.dx[:, None])
 
+    def _divergence(self, flux: np.ndarray) -> np.ndarray:
+        """K p from the element fluxes (node a to node b): + at a, - at b."""
+        if self.periodic:  # element e joins node e to node e + 1 (mod n)
+            return flux - np.roll(flux, 1)
+        out = np.zeros(self.n)
+        out[:-1] += flux
+        out[1:] -= flux
+        return out
+
     # -- implicit form F(y, y') ------------------------------------------------------------------
     def residual(self, y: np.ndarray, yp: np.ndarray) -> np.ndarray:
         f, fp = self.split(y), self.split(yp)
-        G = self._nodal(self.energy.gradient(self.energy_state(y), self.par))
+        G = self._gradient(y)
         Qe, _ = self._mobility(f[:, 0])
         p = f[:, 3][self.node]
-        flux = Qe * (p[:-1] - p[1:])  # flux from node a to node b of each element
-        Kp = np.zeros(self.n)
-        np.add.at(Kp, self.node[:-1], flux)
-        np.add.at(Kp, self.node[1:], -flux)
+        Kp = self._divergence(Qe * (p[:-1] - p[1:]))
         z = self.kinetics.zeta
         R = np.empty((self.n, NDYN))
         R[:, 0] = self.w * fp[:, 0] + Kp
@@ -137,53 +219,108 @@ class MesoDynamics:
         R[self.dirichlet] = y[self.dirichlet]
         return R
 
-    def jacobian(self, y: np.ndarray, cj: float) -> sps.csc_matrix:
-        """dF/dy + cj dF/dy' as a sparse matrix."""
-        rows, cols, vals = self._jacobian_coo(y, cj)
-        return sps.csc_matrix((vals, (rows, cols)), shape=(self.N, self.N))
-
-    def linearize(self, y: np.ndarray, cj: float) -> Any:
-        """Factorised dF/dy + cj dF/dy' with a ``solve(rhs)`` method: banded LAPACK LU (gbtrf,
-        bandwidth 2 NDYN - 1) on open domains, sparse LU on periodic ones (which wrap around)."""
-        if self.periodic:
-            return spla.splu(self.jacobian(y, cj))
-        rows, cols, vals = self._jacobian_coo(y, cj)
-        return BandedLU(rows, cols, vals, self.N, 2 * NDYN - 1)
-
-    def _jacobian_coo(self, y: np.ndarray, cj: float) -> tuple[np.ndarray, ...]:
+    def _blocks(self, y: np.ndarray, cj: float) -> tuple[np.ndarray, np.ndarray]:
+        """dF/dy + cj dF/dy' by parts: the element blocks Je (8, 8, ne) on the dofs of the
+        element's nodes (a, then b) and the nodal blocks Jn (4, 4, n), one array per entry.
+        Keeps the gradient for the residual at y."""
         f = self.split(y)
-        _, r, c, v = self.energy.gradient_and_hessian_coo(self.energy_state(y), self.par)
-        # energy dofs (node, field) -> dynamics rows: xi, u rows get H/zeta, p rows get -H(h, .)
-        rn, rf = self.node[r // NFIELD], r % NFIELD
-        cn, cf = self.node[c // NFIELD], c % NFIELD
+        G, Ke, hp = self.energy._hessian_parts(self.energy_state(y), self.par)
+        self._kept_gradient = (y.copy(), self._nodal(G))
         z = self.kinetics.zeta
-        row_dyn = np.where(rf == 0, NDYN * rn + 3, NDYN * rn + rf)
-        val = np.where(rf == 0, -v, v / z)
-        rows, cols, vals = [row_dyn], [NDYN * cn + cf], [val]
-        # mass terms and the algebraic p = dF/dh / w
-        idx = NDYN * np.arange(self.n)
-        for k in range(3):
-            rows.append(idx + k), cols.append(idx + k), vals.append(cj * self.w)
-        rows.append(idx + 3), cols.append(idx + 3), vals.append(self.w)
-        # mobility: K(h) p and its derivative in h
+        ne = self.dx.size
+        Je = np.zeros((2 * NDYN, 2 * NDYN, ne))
+        # energy rows (node, field) -> dynamics rows: xi, u rows get H / zeta, p rows -H(h, .);
+        # columns: (h, xi, u) -> (h, xi, v), v = u - u'_inf x
+        for al in range(2):
+            for k, (row, scale) in enumerate(((3, -1.0), (1, 1 / z), (2, 1 / z))):
+                for be in range(2):
+                    blk = Ke[NFIELD * al + k, NFIELD * be:NFIELD * (be + 1)]
+                    Je[NDYN * al + row, NDYN * be:NDYN * be + NFIELD] = scale * blk
+        # mobility: K(h) p and its derivative in h (h rows)
         Qe, dQe = self._mobility(f[:, 0])
-        a, b = self.node[:-1], self.node[1:]
         p = f[:, 3][self.node]
         dp = p[:-1] - p[1:]
-        for ra, sign in ((a, 1.0), (b, -1.0)):
-            rows += [NDYN * ra, NDYN * ra]
-            cols += [NDYN * a + 3, NDYN * b + 3]
-            vals += [sign * Qe, -sign * Qe]
-            rows += [NDYN * ra, NDYN * ra]
-            cols += [NDYN * a, NDYN * b]
-            vals += [sign * dQe[:, 0] * dp, sign * dQe[:, 1] * dp]
-        rows, cols, vals = np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
-        if self.dirichlet.size:  # v = 0 rows: identity
-            keep = ~np.isin(rows, self.dirichlet)
-            rows = np.concatenate([rows[keep], self.dirichlet])
-            cols = np.concatenate([cols[keep], self.dirichlet])
-            vals = np.concatenate([vals[keep], np.ones(self.dirichlet.size)])
-        return rows, cols, vals
+        for ra, sign in ((0, 1.0), (NDYN, -1.0)):
+            Je[ra, 3] += sign * Qe
+            Je[ra, NDYN + 3] -= sign * Qe
+            Je[ra, 0] += sign * dQe[:, 0] * dp
+            Je[ra, NDYN] += sign * dQe[:, 1] * dp
+        # nodal: mass terms, the algebraic p = dF/dh / w, the Winkler Hessian (xi, u rows)
+        Jn = np.zeros((NDYN, NDYN, self.n))
+        for k in range(3):
+            Jn[k, k] = cj * self.w
+        Jn[3, 3] = self.w
+        for i in range(2):
+            for j in range(2):
+                Jn[1 + i, 1 + j] += self._fold(hp[2 * i + j]) / z
+        return Je, Jn
+
+    def jacobian(self, y: np.ndarray, cj: float) -> sps.csc_matrix:
+        """dF/dy + cj dF/dy' as a sparse matrix (its structure does not depend on y)."""
+        Je, Jn = self._blocks(y, cj)
+        rows, cols, emask, nmask, drow, ddiag = self._pattern
+        vals = np.concatenate([Je[emask].ravel(), Jn[nmask].ravel()])
+        vals[drow] = 0.0  # v = 0 rows: identity
+        vals[ddiag] = 1.0
+        return sps.csc_matrix((vals, (rows, cols)), shape=(self.N, self.N))
+
+    @property
+    def _pattern(self) -> tuple[np.ndarray, ...]:
+        """COO rows and columns of jacobian(): the structurally nonzero entries of the element
+        blocks (h rows: h and p columns; xi, v, p rows: h, xi, v columns) and of the nodal ones
+        (diagonal, Winkler xi-u), the masks of both, the entries of the Dirichlet rows and the
+        one diagonal entry of each that holds the 1."""
+        if self._coo is None:
+            fld = np.arange(2 * NDYN) % NDYN
+            emask = np.where(fld[:, None] == 0, (fld[None, :] == 0) | (fld[None, :] == 3),
+                             fld[None, :] < 3)
+            nmask = np.eye(NDYN, dtype=bool)
+            nmask[1, 2] = nmask[2, 1] = True
+            dof = NDYN * np.stack([self.node[:-1], self.node[1:]])  # (2, ne)
+            edof = (dof[:, None, :] + np.arange(NDYN)[None, :, None]).reshape(2 * NDYN, -1)
+            shape = (2 * NDYN, 2 * NDYN, edof.shape[1])
+            er = np.broadcast_to(edof[:, None, :], shape)[emask].ravel()
+            ec = np.broadcast_to(edof[None, :, :], shape)[emask].ravel()
+            ndof = NDYN * np.arange(self.n)[None, :] + np.arange(NDYN)[:, None]  # (4, n)
+            shape = (NDYN, NDYN, self.n)
+            nr = np.broadcast_to(ndof[:, None, :], shape)[nmask].ravel()
+            nc = np.broadcast_to(ndof[None, :, :], shape)[nmask].ravel()
+            rows, cols = np.concatenate([er, nr]), np.concatenate([ec, nc])
+            drow = np.flatnonzero(np.isin(rows, self.dirichlet))
+            # the nodal blocks come last: their diagonal entry of each Dirichlet row
+            ddiag = np.flatnonzero(np.isin(rows, self.dirichlet) & (rows == cols))
+            ddiag = ddiag[ddiag >= er.size]
+            self._coo = (rows, cols, emask, nmask, drow, ddiag)
+        return self._coo
+
+    def banded(self, y: np.ndarray, cj: float) -> tuple:
+        """dF/dy + cj dF/dy' assembled from the node blocks straight into gbtrf storage (kl =
+        ku = BAND): ``(ab,)`` on open domains; on periodic ones ``(ab, a12, a21, a22)``, the
+        chain of nodes 1 .. n-1 (elements 1 .. n-2) and its border node 0 (PeriodicLU)."""
+        Je, Jn = self._blocks(y, cj)
+        up, lo = Je[:NDYN, NDYN:], Je[NDYN:, :NDYN]  # rows a, columns b; rows b, columns a
+        D = Jn.copy()  # diagonal node blocks
+        if self.periodic:
+            if self.n < 3:
+                raise np.linalg.LinAlgError("a periodic Jacobian needs at least 3 nodes")
+            D += Je[:NDYN, :NDYN]
+            D += np.roll(Je[NDYN:, NDYN:], 1, axis=-1)  # element e ends at node e + 1 (mod n)
+            return (_band(D[..., 1:], up[..., 1:-1], lo[..., 1:-1]), (lo[..., 0], up[..., -1]),
+                    (up[..., 0], lo[..., -1]), D[..., 0])
+        D[..., :-1] += Je[:NDYN, :NDYN]
+        D[..., 1:] += Je[NDYN:, NDYN:]
+        ab = _band(D, up, lo)
+        for r in self.dirichlet:  # v = 0 rows: identity
+            j = np.arange(max(0, r - BAND), min(self.N, r + BAND + 1))
+            ab[2 * BAND + r - j, j] = 0.0
+            ab[2 * BAND, r] = 1.0
+        return (ab,)
+
+    def linearize(self, y: np.ndarray, cj: float) -> BandedLU | PeriodicLU:
+        """Factorised dF/dy + cj dF/dy' (``banded``) with ``solve(rhs)``: banded LAPACK LU on
+        open domains, bordered by node 0 on periodic ones (PeriodicLU)."""
+        parts = self.banded(y, cj)
+        return PeriodicLU(*parts) if self.periodic else BandedLU(parts[0])
 
     # -- diagnostics -----------------------------------------------------------------------------
     def fields(self, y: np.ndarray) -> dict[str, np.ndarray]:
@@ -192,7 +329,12 @@ class MesoDynamics:
                 "p": f[:, 3].copy()}
 
     def free_energy(self, y: np.ndarray) -> float:
-        return self.energy.value(self.energy_state(y), self.par)
+        # kept for the last state: the integrator's energy test and the step record ask twice
+        if self._kept_energy is not None and np.array_equal(self._kept_energy[0], y):
+            return self._kept_energy[1]
+        F = self.energy.value(self.energy_state(y), self.par)
+        self._kept_energy = (y.copy(), F)
+        return F
 
     def energy_parts(self, y: np.ndarray) -> dict[str, float]:
         return self.energy.parts(self.energy_state(y), self.par)
@@ -204,7 +346,7 @@ class MesoDynamics:
     def dissipation(self, y: np.ndarray) -> dict[str, float]:
         """D_h = p.K p, D_xi and D_u = sum (dF/dxi)^2 / (zeta w) (fig:dynamics (d))."""
         f = self.split(y)
-        G = self._nodal(self.energy.gradient(self.energy_state(y), self.par))
+        G = self._gradient(y)
         Qe, _ = self._mobility(f[:, 0])
         p = f[:, 3][self.node]
         z = self.kinetics.zeta

@@ -145,25 +145,51 @@ class MesoEnergy:
         d = np.diff(z, axis=0) / dx[:, None]
         return (d[:, 0], d[:, 1], d[:, 2], z[:-1, 0], z[1:, 0]), z
 
-    def _B(self) -> np.ndarray:
-        """Map from an element's 6 dofs to its locals (p, q, v, hA, hB)."""
-        ne = self.n - 1
-        B = np.zeros((ne, 5, 2 * NFIELD))
-        inv = 1 / self.dx
-        for k in range(3):  # slopes of h, xi, u
-            B[:, k, k] = -inv
-            B[:, k, NFIELD + k] = inv
-        B[:, 3, 0] = 1.0
-        B[:, 4, NFIELD] = 1.0
-        return B
+    # The element's locals are (p, q, v, hA, hB) = B (h, xi, u at its nodes a, b): the slopes
+    # (z_b - z_a) / dx and the two nodal h. B is applied by its structure (a difference and a
+    # selection) on one contiguous array per entry: as (ne, 5, 6) batched matrix products or on
+    # (ne, 6, 6) blocks it cost several times the generated derivatives themselves.
+    def _pull_back(self, g: list) -> np.ndarray:
+        """dx B^T g for the 5 element arrays g on the locals: (6, ne) on the element dofs
+        (h, xi, u of node a, then of node b)."""
+        el = np.empty((2 * NFIELD, self.n - 1))
+        for k in range(NFIELD):
+            el[k] = -g[k]
+            el[NFIELD + k] = g[k]
+        el[0] += self.dx * g[3]
+        el[NFIELD] += self.dx * g[4]
+        return el
+
+    def _pull_back2(self, he: list) -> np.ndarray:
+        """dx B^T he B for the 25 element arrays he (row-major 5 x 5) on the locals: (6, 6, ne)."""
+        dx = self.dx
+        K = np.empty((2 * NFIELD, 2 * NFIELD, self.n - 1))
+        for k in range(NFIELD):  # slope x slope: d(slope)/dz_b = -d(slope)/dz_a = 1/dx
+            for m in range(NFIELD):
+                s = he[5 * k + m] / dx
+                K[k, m] = s
+                K[NFIELD + k, NFIELD + m] = s
+                K[k, NFIELD + m] = -s
+                K[NFIELD + k, m] = -s
+        ends = ((0, -1.0, 3), (NFIELD, 1.0, 4))  # (first dof, sign of the slope, local of h)
+        for a, sa, _ in ends:  # slope x nodal h, and its transpose
+            for b, _, hb in ends:
+                for k in range(NFIELD):
+                    K[a + k, b] += sa * he[5 * k + hb]
+                    K[b, a + k] += sa * he[5 * hb + k]
+        for a, _, ha in ends:  # nodal h x nodal h
+            for b, _, hb in ends:
+                K[a, b] += dx * he[5 * ha + hb]
+        return K
 
     def parts(self, y: np.ndarray, par: dict) -> dict[str, float]:
         """Energy parts: LV, SL (capillary), wet (wetting) and el (Winkler)."""
         gen = self.gen
         loc, z = self._locals(y)
         pv = [par[k] for k in PARAMS]
-        out = {k: float(np.dot(self.dx, f(*loc, *pv)[0])) for k, f in gen["parts"].items()}
-        out["el"] = float(np.dot(self.weights, gen["psi"](z[:, 1], z[:, 2], self.x, *pv)[0]))
+        # sums of products, not np.dot: BLAS threads stall on a shared, loaded machine
+        out = {k: float(np.sum(self.dx * f(*loc, *pv)[0])) for k, f in gen["parts"].items()}
+        out["el"] = float(np.sum(self.weights * gen["psi"](z[:, 1], z[:, 2], self.x, *pv)[0]))
         return out
 
     def value(self, y: np.ndarray, par: dict) -> float:
@@ -173,31 +199,28 @@ class MesoEnergy:
         gen = self.gen
         loc, z = self._locals(y)
         pv = [par[k] for k in PARAMS]
-        ge = np.stack(gen["grad"](*loc, *pv), axis=1)
+        ge = gen["grad"](*loc, *pv)
         return self._assemble_grad(ge, z, gen["psi_grad"](z[:, 1], z[:, 2], self.x, *pv))
 
-    def _assemble_grad(self, ge: np.ndarray, z: np.ndarray, gpsi: list) -> np.ndarray:
-        el = self.dx[:, None] * (ge[:, None, :] @ self._B())[:, 0]
+    def _assemble_grad(self, ge: list, z: np.ndarray, gpsi: list) -> np.ndarray:
+        el = self._pull_back(ge)
         G = np.zeros((self.n, NFIELD))
-        G[:-1] += el[:, :NFIELD]
-        G[1:] += el[:, NFIELD:]
+        G[:-1] += el[:NFIELD].T
+        G[1:] += el[NFIELD:].T
         w = self.weights
         G[:, 1] += w * gpsi[0]
         G[:, 2] += w * gpsi[1]
         return G.ravel()
 
     def _hessian_parts(self, y: np.ndarray, par: dict) -> tuple:
-        """Gradient, element Hessians (ne, 6, 6) on the dofs of nodes (e, e+1), nodal Winkler
+        """Gradient, element Hessians (6, 6, ne) on the dofs of nodes (e, e+1), nodal Winkler
         Hessians (4 entries, (xi, u) x (xi, u)) times the weights."""
         gen = self.gen
         loc, z = self._locals(y)
         pv = [par[k] for k in PARAMS]
         res = gen["grad_hess"](*loc, *pv)
-        ge = np.stack(res[:5], axis=1)
-        he = np.stack(res[5:], axis=1).reshape(-1, 5, 5)
-        G = self._assemble_grad(ge, z, gen["psi_grad"](z[:, 1], z[:, 2], self.x, *pv))
-        B = self._B()
-        Ke = self.dx[:, None, None] * (B.transpose(0, 2, 1) @ he @ B)
+        G = self._assemble_grad(res[:5], z, gen["psi_grad"](z[:, 1], z[:, 2], self.x, *pv))
+        Ke = self._pull_back2(res[5:])
         hp = gen["psi_hess"](z[:, 1], z[:, 2], self.x, *pv)
         return G, Ke, [self.weights * h for h in hp]
 
@@ -206,10 +229,10 @@ class MesoEnergy:
         G, Ke, hp = self._hessian_parts(y, par)
         l, u = BANDS
         ab = np.zeros((l + u + 1, self.n * NFIELD))
-        base = NFIELD * np.arange(self.n - 1)
+        ne = self.n - 1
         for a in range(2 * NFIELD):
-            for b in range(2 * NFIELD):
-                ab[u + a - b, base + b] += Ke[:, a, b]
+            for b in range(2 * NFIELD):  # columns NFIELD e + b
+                ab[u + a - b, b:b + NFIELD * ne:NFIELD] += Ke[a, b]
         node = NFIELD * np.arange(self.n)
         for a in range(2):
             for b in range(2):
@@ -219,9 +242,9 @@ class MesoEnergy:
     def gradient_and_hessian_coo(self, y: np.ndarray, par: dict) -> tuple[np.ndarray, ...]:
         """Gradient and Hessian as COO triplets (rows, cols, values; duplicates to be summed)."""
         G, Ke, hp = self._hessian_parts(y, par)
-        loc = NFIELD * np.arange(self.n - 1)[:, None] + np.arange(2 * NFIELD)[None, :]
-        rows = np.broadcast_to(loc[:, :, None], Ke.shape).ravel()
-        cols = np.broadcast_to(loc[:, None, :], Ke.shape).ravel()
+        loc = np.arange(2 * NFIELD)[:, None] + NFIELD * np.arange(self.n - 1)[None, :]
+        rows = np.broadcast_to(loc[:, None, :], Ke.shape).ravel()
+        cols = np.broadcast_to(loc[None, :, :], Ke.shape).ravel()
         node = NFIELD * np.arange(self.n)
         nr = [node + 1 + a for a in range(2) for b in range(2)]
         nc = [node + 1 + b for a in range(2) for b in range(2)]
@@ -239,17 +262,16 @@ class MesoEnergy:
         loc, z = self._locals(y)
         pv = [par[k] for k in PARAMS]
         res = gen["grad_hess"](*loc, *pv)
-        ge = np.stack(res[:5], axis=1)
-        he = np.stack(res[5:], axis=1).reshape(-1, 5, 5)
-        B = self._B()
-        Bv = np.zeros_like(B)
-        Bv[:, 3:] = B[:, 3:]
-        dloc = np.stack([-loc[0], -loc[1], -loc[2], 0 * loc[0], 0 * loc[0]], axis=1)
-        el = self.dx[:, None] * ((ge[:, None, :] @ Bv)[:, 0]
-                                 + ((he @ dloc[:, :, None])[:, :, 0][:, None, :] @ B)[:, 0])
+        ge, he = res[:5], res[5:]
+        zero = np.zeros_like(loc[0])
+        # dx B_v^T ge: the nodal-h rows of B only (the slope rows scale with 1/dx)
+        gv = [zero, zero, zero, ge[3], ge[4]]
+        hd = [-(he[5 * i] * loc[0] + he[5 * i + 1] * loc[1] + he[5 * i + 2] * loc[2])
+              for i in range(5)]  # H_phi dloc/de
+        el = self._pull_back(gv) + self._pull_back(hd)
         G = np.zeros((self.n, NFIELD))
-        G[:-1] += el[:, :NFIELD]
-        G[1:] += el[:, NFIELD:]
+        G[:-1] += el[:NFIELD].T
+        G[1:] += el[NFIELD:].T
         w = self.weights
         gp = gen["psi_grad"](z[:, 1], z[:, 2], self.x, *pv)
         gx = gen["psi_grad_x"](z[:, 1], z[:, 2], self.x, *pv)
@@ -262,7 +284,7 @@ class MesoEnergy:
         gen = self.gen
         loc, z = self._locals(y)
         pv = [par[k] for k in PARAMS]
-        ge = np.stack(gen["dgrad"][name](*loc, *pv), axis=1)
+        ge = gen["dgrad"][name](*loc, *pv)
         return self._assemble_grad(ge, z, gen["dpsi_grad"][name](z[:, 1], z[:, 2], self.x, *pv))
 
 

@@ -1,8 +1,10 @@
 """Adaptive variable-step BDF2 for implicit systems F(y, y') = 0 (the paper's time stepper).
 
 Each step solves F(y, (a0 y + a1 y_n + a2 y_n-1) / dt) = 0 by Newton's method with the
-Jacobian dF/dy + (a0/dt) dF/dy' (banded LAPACK or SuperLU, chosen by the system), refreshed
-within a step only when Newton contracts slowly.
+Jacobian dF/dy + (a0/dt) dF/dy' (factorised by the system: banded LAPACK, bordered on periodic
+domains), refreshed within a step only when Newton contracts slowly. It is not carried over to
+the next step: Newton then contracts only linearly from the predictor, and the extra iterations
+cost more than the factorisations saved (measured on the dewetting film, docs/dynamics.md).
 Variable-step coefficients, with w = dt / dt_prev:
 a0 = (1 + 2w) / (1 + w), a1 = -(1 + w), a2 = w^2 / (1 + w); the first step is backward Euler.
 The local error is estimated from the difference to the quadratic extrapolation of the last three
@@ -124,11 +126,11 @@ def bdf2(system: Any, st: BDF2State, t_end: float, opts: StepOptions,
         wt = opts.atol + opts.rtol * np.abs(st.y)
         ok, reason, prev, lin = False, "", math.inf, None
         for _ in range(opts.max_newton):
-            R = system.residual(y, (a0 * y + base) / dt)
             try:
-                if lin is None:
+                if lin is None:  # first: a system may keep what the residual needs from it
                     lin = system.linearize(y, a0 / dt)
                     st.jacobians += 1
+                R = system.residual(y, (a0 * y + base) / dt)
                 d = lin.solve(R)
             except (RuntimeError, np.linalg.LinAlgError) as err:  # singular matrix
                 reason = str(err)
