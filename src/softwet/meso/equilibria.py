@@ -20,7 +20,7 @@ import xarray as xr
 from softwet.analysis.contact_angle import liquid_angle
 from softwet.errors import ConvergenceError, InadmissibleError
 from softwet.meso.energy import NFIELD, lam_of
-from softwet.meso.mesh import MeshOptions, curvature_spacing, graded_mesh
+from softwet.meso.mesh import MeshOptions, curvature_spacing, graded_mesh, zone_slope
 from softwet.meso.options import NEWTON
 from softwet.meso.params import MesoParams
 from softwet.meso.problem import MesoProblem, initial_radius
@@ -30,6 +30,13 @@ from softwet.solvers import NewtonOptions, NewtonStats
 
 #: the stiffest state, from which soft equilibria are reached by homotopy
 ELL_START = 1e-3
+
+#: Newton iterations of an attempt that may fail (a homotopy step or a remesh at a steep front)
+ATTEMPT_ITER = 15
+
+#: a homotopy step at a steep front falls back to pseudo-transient continuation only when it
+#: changes ell_ec by less than this factor
+SHORT_STEP = 1.25
 
 #: one-sided contact-line values are fitted from this distance (in h_a) on: the wetting
 #: potential decays only algebraically, f ~ (h_a / h)^2, into the drop
@@ -50,13 +57,17 @@ class State:
 
 
 def solve(problem: MesoProblem, z0: np.ndarray, solver: NewtonOptions,
-          stats: NewtonStats | None = None) -> tuple[np.ndarray, NewtonStats]:
-    """Newton from z0; on failure, pseudo-transient continuation from z0."""
+          stats: NewtonStats | None = None, fallback: bool = True) -> tuple[np.ndarray, NewtonStats]:
+    """Newton from z0; on failure, pseudo-transient continuation from z0. Without
+    ``fallback``, an attempt: at most ATTEMPT_ITER Newton iterations, and a failure raises."""
     stats = stats if stats is not None else NewtonStats()
+    opts = solver if fallback else replace(solver, max_iter=min(solver.max_iter, ATTEMPT_ITER))
     try:
-        z, st = newton(problem.residual_jacobian, z0, problem.scale, problem.admissible, solver,
+        z, st = newton(problem.residual_jacobian, z0, problem.scale, problem.admissible, opts,
                        roundoff=problem.roundoff)
     except ConvergenceError as first:
+        if not fallback:
+            raise
         stats.residuals += first.history
         mass = np.where(problem.free, np.repeat(problem.W, NFIELD), 0.0)
         opts = replace(solver, max_iter=max(200, solver.max_iter))
@@ -82,25 +93,35 @@ def profile_of(problem: MesoProblem, z: np.ndarray) -> tuple[np.ndarray, np.ndar
 
 
 def spacing_ratio(state: State, mesh: MeshOptions, s: float) -> tuple[float, float]:
-    """(coarsest, finest) ratio of the mesh's spacing to the one the mesh rule asks for the
-    state: > 1 too coarse there, < 1 finer than asked."""
+    """(coarsest, finest) ratio of the mesh's spacing in the contact-line window to the one
+    the mesh rule asks for the state: > 1 too coarse there, < 1 finer than asked. (Outside
+    the window the spacing follows the geometry alone, which the dilation and the domain
+    length check.)"""
     p, pr, z = state.params, state.problem, state.z
     x = pr.x_of(z)
-    dx = np.diff(x)
-    if mesh.curvature > 0 and s > 1:
+    if mesh.graded and s > 1:
         r = abs(x[pr.i_pin])
         dx_max = max(mesh.dx_max * max(1.0, p.ell_ec / r) * r, mesh.fine_spacing(p.h_a, s))
         keep = x >= 0
-        t = curvature_spacing(x[keep], pr.fields(z)[keep], r, p.h_a, mesh, s, dx_max)
-        ratio = np.diff(x[keep]) / np.minimum(t[1:], t[:-1])
-        return float(ratio.max()), float(dx.min() / t.min())
-    fine = dx.min() / mesh.fine_spacing(p.h_a, s)
+        xk = x[keep]
+        t = curvature_spacing(xk, pr.fields(z)[keep], r, p.h_a, mesh, s, dx_max)
+        ratio = np.diff(xk) / np.minimum(t[1:], t[:-1])
+        inside = np.abs((xk[1:] + xk[:-1]) / 2 - r) <= mesh.window * p.h_a
+        return float(ratio[inside].max()), float(ratio[inside].min())
+    fine = np.min(np.diff(x)) / mesh.fine_spacing(p.h_a, s)
     return fine, fine
 
 
-def front_slope(problem: MesoProblem, z: np.ndarray) -> float:
-    """Steepest film slope |h'| (it sets the fine spacing, softwet.meso.mesh)."""
-    return float(np.max(np.abs(np.diff(problem.fields(z)[:, 0]) / np.diff(problem.x_of(z)))))
+def front_slope(problem: MesoProblem, z: np.ndarray, mesh: MeshOptions) -> float:
+    """The slope of the front, which sets the fine spacing (softwet.meso.mesh): the steepest
+    |h'|, or for a graded mesh the front's chord (``zone_slope``) where that is steep (> 1)."""
+    x, h = problem.x_of(z), problem.fields(z)[:, 0]
+    steepest = float(np.max(np.abs(np.diff(h) / np.diff(x))))
+    if mesh.graded and steepest > 1:
+        keep = x >= 0
+        chord = zone_slope(x[keep], h[keep], abs(x[problem.i_pin]), problem.params.h_a, mesh)
+        return chord if chord > 1 else steepest
+    return steepest
 
 
 def full_fields(problem: MesoProblem, z: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -123,15 +144,16 @@ def adapt(state: State, mesh: MeshOptions, solver: NewtonOptions, max_remesh: in
         r = a * abs(pr.X[pr.i_pin])
         L = a * pr.X[-1]
         L_need = mesh.domain_length(r, p.ell_ec)
-        s = front_slope(pr, z)
+        s = front_slope(pr, z, mesh)
         coarsest, finest = spacing_ratio(state, mesh, s)
         fine_ok = finest >= 0.25 and coarsest <= 1 + 5 * tol  # not too coarse, nor too fine
         if abs(a - 1) <= tol and (1 - tol) * L_need <= L <= 3 * L_need and fine_ok:
             return state
         profile = profile_of(pr, z)
+        steep = mesh.graded and s > 1  # there, a failing Newton is not worth the fallback
         try:
             new = make_problem(p, r, mesh, s, profile)
-            z, st = solve(new, new.interpolate(pr, z), solver, state.stats)
+            z, st = solve(new, new.interpolate(pr, z), solver, state.stats, not steep)
         except ConvergenceError:  # the front is steeper than the spacing rule expects
             new = make_problem(p, r, mesh.refined_front(), s, profile)
             z, st = solve(new, new.interpolate(pr, z), solver, state.stats)
@@ -140,10 +162,17 @@ def adapt(state: State, mesh: MeshOptions, solver: NewtonOptions, max_remesh: in
 
 
 def cold_start(params: MesoParams, mesh: MeshOptions, solver: NewtonOptions) -> State:
-    """Newton from a cap at Young's angle, on a mesh graded for the front's slope there."""
+    """Newton from a cap at Young's angle, on a mesh graded for the front's slope there (for a
+    graded mesh: for the cap itself)."""
     slope = math.tan(math.radians(params.theta_Y_inf_deg))
-    problem = make_problem(params, initial_radius(params), mesh, slope if slope > 1 else 0.0)
-    z, st = solve(problem, problem.cap_state(), solver)
+    r = initial_radius(params)
+    problem = make_problem(params, r, mesh, slope if slope > 1 else 0.0)
+    z = problem.cap_state()
+    s = front_slope(problem, z, mesh)
+    if mesh.graded and s > 1:
+        problem = make_problem(params, r, mesh, s, profile_of(problem, z))
+        z = problem.cap_state()
+    z, st = solve(problem, z, solver)
     return adapt(State(problem, z, st), mesh, solver)
 
 
@@ -157,11 +186,12 @@ def initial_state(params: MesoParams, mesh: MeshOptions, solver: NewtonOptions) 
 
 
 def resolve(state: State, params: MesoParams, mesh: MeshOptions, solver: NewtonOptions,
-            name: str = "ell_ec", dt: float | None = None) -> State:
+            name: str = "ell_ec", dt: float | None = None, fallback: bool = True) -> State:
     """Solve for new parameters from a neighbouring converged state.
 
     With ``dt`` (the change of the continuation parameter ``name``, log ell_ec for ell_ec) the
-    guess is the first-order (tangent) predictor z + dt dz/dt, dz/dt = -J^-1 dG/dt.
+    guess is the first-order (tangent) predictor z + dt dz/dt, dz/dt = -J^-1 dG/dt. Without
+    ``fallback`` a failing Newton raises at once (no pseudo-transient continuation).
     """
     old = state.problem
     new = MesoProblem(params, old.X, old.i_pin)
@@ -170,7 +200,7 @@ def resolve(state: State, params: MesoParams, mesh: MeshOptions, solver: NewtonO
         _, J = old.residual_jacobian(state.z)
         zp = z0 - dt * J.solve(old.dresidual(state.z, name))
         z0 = zp if new.admissible(zp) else z0
-    z, st = solve(new, z0, solver, NewtonStats())
+    z, st = solve(new, z0, solver, NewtonStats(), fallback)
     st_all = NewtonStats()
     st_all.merge(state.stats)
     st_all.merge(st)
@@ -179,16 +209,23 @@ def resolve(state: State, params: MesoParams, mesh: MeshOptions, solver: NewtonO
 
 def homotopy(state: State, target: MesoParams, mesh: MeshOptions, solver: NewtonOptions,
              max_steps: int = 200) -> State:
-    """Natural continuation in log ell_ec from ``state`` to ``target`` with adaptive steps."""
+    """Natural continuation in log ell_ec from ``state`` to ``target`` with adaptive steps.
+
+    At a steep front (a graded mesh, softwet.meso.mesh) a step that Newton cannot take is
+    retried shorter at once: pseudo-transient continuation from a far predictor costs up to
+    240 iterations there and mostly fails too; it is kept for steps below a factor SHORT_STEP.
+    """
     t, t_end = math.log(state.params.ell_ec), math.log(target.ell_ec)
     step = math.copysign(math.log(4.0), t_end - t)
     for _ in range(max_steps):
         if t == t_end:
             return state
         t_try = t_end if abs(t_end - t) <= abs(step) else t + step
+        steep = mesh.graded and front_slope(state.problem, state.z, mesh) > 1
         try:
             state = resolve(state, target.with_(ell_ec=math.exp(t_try)) if t_try != t_end
-                            else target, mesh, solver, "ell_ec", t_try - t)
+                            else target, mesh, solver, "ell_ec", t_try - t,
+                            fallback=not steep or abs(t_try - t) <= math.log(SHORT_STEP))
             t = t_try
             step *= 1.5
         except (ConvergenceError, ValueError) as err:

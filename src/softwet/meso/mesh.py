@@ -43,9 +43,13 @@ class MeshOptions:
                          lo_open=True)
     max_dilation: float = param(0.05, "remesh when the mesh has been stretched by more than "
                                 "this", lo=0, hi=0.5, lo_open=True)
-    curvature: float = param(0.1, "steep fronts: spacing curvature * sqrt(h_a / |u''|) in the "
-                             "window, between the slope rule and dx_cl h_a [0: the uniform "
-                             "window of the slope rule]", lo=0, hi=10)
+    graded: bool = param(True, "steep fronts (|h'| > 1): grade the window by the state "
+                         "(a uniform contact-line zone, elsewhere the slopes' turning) instead "
+                         "of the uniform slope rule")
+    curvature: float = param(0.1, "graded window: the spacing over which a slope u' changes "
+                             "by this fraction of max(1, |u'|)", lo=0, hi=1, lo_open=True)
+    zone: float = param(10.0, "graded window: the uniform contact-line zone reaches to where "
+                        "the film is this thick [h_a]", lo=1, hi=1e3)
 
     def __post_init__(self) -> None:
         check(self, "mesh.")
@@ -68,6 +72,10 @@ class MeshOptions:
         return self.dx_cl * h_a / max(1.0, front_slope) ** 1.5
 
 
+#: the dry side of the contact-line zone ends where h - h_a falls below this [h_a]
+FLAT = 0.01
+#: the zone's spacing is at least the slope rule for this multiple of the front's slope
+KINK = 10.0
 #: the largest mesh the models build, and the memory one node takes (fields, Jacobian, LU)
 MAX_NODES = 2_000_000
 NODE_BYTES = 2000
@@ -88,24 +96,74 @@ def estimated_nodes(r_cl: float, L: float, fine: float, half: float, growth: flo
     return side(r_cl) + side(L - r_cl)
 
 
+def front_zone(x: np.ndarray, h: np.ndarray, r_cl: float, h_a: float,
+               opts: MeshOptions) -> tuple[float, float]:
+    """The contact-line zone [r_cl - w, r_cl + w] of a profile (the drop at x < r_cl): w
+    reaches on the wet side to where the film is ``zone`` h_a thick and on the dry side to
+    where it is flat (h - h_a < FLAT h_a), whichever is farther, within the window.
+
+    There the wetting potential (eq:fhlambda, f ~ (h_a / h)^2) varies fast, also along a front
+    that is straight, and the spacing must be uniform across the contact line: a spacing that
+    changes there moves theta_L at first order in the spacing (measured at theta_Y^0 = 48.19
+    deg, ell_ec = 1, spacing 0.05 h_a: halved on [0, 0.5] h_a of the dry side, theta_L moves by
+    +0.02 deg, on [-0.5, 0] h_a by -0.014 deg, on [-2, 2] h_a by 1e-4 deg). Under the
+    adsorption layer the solid has almost no tension at that angle (docs/meso.md), so the
+    contact line's force is taken up node by node, in proportion to the nodes' weights.
+    """
+    i = int(np.searchsorted(x, r_cl))
+    thick = np.nonzero(h[:i] >= (1 + opts.zone) * h_a)[0]
+    flat = np.nonzero(h[i:] - h_a <= FLAT * h_a)[0]
+    w = max(r_cl - (x[thick[-1]] if thick.size else x[0]),
+            (x[i + flat[0]] if flat.size else x[-1]) - r_cl)
+    w = min(w, opts.window * h_a)
+    return r_cl - w, r_cl + w
+
+
+def zone_slope(x: np.ndarray, h: np.ndarray, r_cl: float, h_a: float,
+               opts: MeshOptions) -> float:
+    """The slope of the front: the chord of h over the wet part of the contact-line zone.
+
+    Not the steepest element slope: on soft substrates at theta_Y^0 = 48.19 deg the ridge tip
+    has a slope peak whose element slopes grow as the mesh refines (and a coarse mesh admits
+    one-element steps of the solid there), and a spacing set by them refines without end."""
+    i = int(np.searchsorted(x, r_cl))
+    thick = np.nonzero(h[:i] >= (1 + opts.zone) * h_a)[0]
+    lo = max(x[thick[-1]] if thick.size else x[0], r_cl - opts.window * h_a)
+    if lo >= r_cl:
+        return float(np.max(np.abs(np.diff(h) / np.diff(x))))
+    return abs(float(np.interp(lo, x, h) - np.interp(r_cl, x, h))) / (r_cl - lo)
+
+
 def curvature_spacing(x: np.ndarray, fields: np.ndarray, r_cl: float, h_a: float,
                       opts: MeshOptions, front_slope: float, dx_max: float) -> np.ndarray:
-    """Target spacing at the nodes ``x`` of a profile (``fields``: one column per field).
+    """Target spacing at the nodes ``x`` of a profile (``fields``: one column per field, h
+    first) around the contact line at r_cl, for a front of slope ``front_slope``.
 
-    In the window, ``opts.curvature * sqrt(h_a / K)`` with K = max |u''| over the fields,
-    bounded below by the slope rule (``fine_spacing``) and above by dx_cl h_a; outside, the
-    growth rule. The result is made Lipschitz with constant ``growth`` (the lower envelope of
-    cones of that slope), so that the spacing never changes faster than the growth rule allows.
+    Where a field's slope u' turns: ``opts.curvature * max(1, |u'|) / |u''|``, the length over
+    which the slope changes by that fraction of itself (of 1 where it is gentle; the P1 error of
+    a field is dx^2 |u''| / 8). In the contact-line zone (``front_zone``) the spacing is uniform:
+    the smallest that rule asks there (the ridge tip's slope peak, the foot of the front), at
+    most the slope rule ``fine_spacing`` and at least the slope rule for KINK times the front's
+    slope; elsewhere in the window between the zone's spacing and dx_cl h_a; outside the window
+    the growth rule. The result is made Lipschitz with constant ``growth`` (the lower envelope
+    of cones of that slope): the spacing never changes faster than the growth rule lets it.
     """
     fine = opts.fine_spacing(h_a, front_slope)
+    floor = opts.fine_spacing(h_a, KINK * front_slope)
     base = _base_spacing(x, r_cl, opts.dx_cl * h_a, opts.window * h_a, opts.growth, dx_max)
     dx = np.diff(x)
     slopes = np.diff(fields, axis=0) / dx[:, None]
-    K = np.zeros(x.size)
-    K[1:-1] = np.max(np.abs(np.diff(slopes, axis=0)), axis=1) / ((dx[1:] + dx[:-1]) / 2)
+    turn = np.abs(np.diff(slopes, axis=0)) / np.maximum(
+        1.0, np.maximum(np.abs(slopes[1:]), np.abs(slopes[:-1])))
+    K = np.zeros(x.size)  # relative turning of the slopes per unit length
+    K[1:-1] = np.max(turn, axis=1) / ((dx[1:] + dx[:-1]) / 2)
     with np.errstate(divide="ignore"):
-        t = np.maximum(fine, opts.curvature * np.sqrt(h_a / K))
-    t = np.where(np.abs(x - r_cl) <= opts.window * h_a, np.minimum(t, base), base)
+        t = opts.curvature / K
+    lo, hi = front_zone(x, fields[:, 0], r_cl, h_a, opts)
+    zone = (x >= lo) & (x <= hi)
+    uniform = max(floor, min(fine, float(np.min(t[zone], initial=np.inf))))
+    t = np.where(zone, uniform, np.maximum(uniform, np.minimum(base, t)))
+    t = np.where(np.abs(x - r_cl) <= opts.window * h_a, t, base)
     gx = opts.growth * x
     t = np.minimum(t, gx + np.minimum.accumulate(t - gx))
     return np.minimum(t, np.minimum.accumulate((t + gx)[::-1])[::-1] - gx)
@@ -124,17 +182,17 @@ def graded_mesh(r_cl: float, h_a: float, ell_ec: float, opts: MeshOptions,
                  profile: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, int]:
     """Nodes on [0, L] (or the mirrored [-L, L] if ``full``) graded around a node at x = r_cl.
 
-    With ``profile`` = (x, fields) of a state (one column per field) and a steep front
-    (front_slope > 1, opts.curvature > 0), the window is graded by the curvature of the fields
-    (``curvature_spacing``) instead of the uniform slope rule. Returns the nodes and the index
-    of the contact-line node (the right one if ``full``).
+    With ``profile`` = (x, fields) of a state (one column per field, h first) and a steep front
+    (front_slope > 1, opts.graded), the window is graded for that state (``curvature_spacing``)
+    instead of by the uniform slope rule. Returns the nodes and the index of the contact-line
+    node (the right one if ``full``).
     """
     L = opts.domain_length(r_cl, ell_ec) if L is None else L
     if not 0 < r_cl < L:
         raise ParameterError("r_cl", r_cl, f"0 < r_cl < L = {L:g}")
     fine, half = opts.fine_spacing(h_a, front_slope), opts.window * h_a
     dx_max = max(opts.dx_max * max(1.0, ell_ec / r_cl) * r_cl, fine)
-    graded = profile is not None and opts.curvature > 0 and front_slope > 1
+    graded = profile is not None and opts.graded and front_slope > 1
     if graded:
         xp, fp = profile
         keep = xp >= 0  # of a full-domain profile its right half: the mesh is mirrored
