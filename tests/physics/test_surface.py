@@ -248,3 +248,19 @@ def test_neumann_triangle_inequality():
     s = _constant_tensions(0.3, 0.4)  # U_SV + U_SL < gamma_LV: no triangle
     with pytest.raises(ParameterError, match="Upsilon_SV"):
         s.theta_neumann(1.0, 1.0)
+
+
+def test_wetted_stretches_need_convexity_not_partial_wetting():
+    """A wetted surface is not in contact with the vapour: only lam gamma(lam) convex counts
+    there (the axisymmetric rigid limit at gamma_SV^1 = 3 gamma_SL^1, lam_inf = 1.2 has J_SL =
+    1.66, beyond complete wetting of a dry surface at that stretch)."""
+    from softwet.errors import InadmissibleError
+    from softwet.physics.surface import check_admissible
+
+    s = SurfaceEnergies(gamma_SV1=1.0, lam_inf=1.2)
+    assert abs(s.cos_theta_Y(1.66)) >= 1
+    check_admissible(s, 10.0, np.array([1.2, 1.3]), "here", lam_wet=np.array([1.66]))
+    with pytest.raises(InadmissibleError, match="partial wetting"):
+        check_admissible(s, 10.0, np.array([1.2, 1.66]), "here")
+    with pytest.raises(InadmissibleError, match="convex"):
+        check_admissible(s, 10.0, np.array([1.2]), "here", lam_wet=np.array([0.4]))

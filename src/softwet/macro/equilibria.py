@@ -390,7 +390,10 @@ class MacroSolver:
         prof = self.profiles()
         ref_area = e["reference_area"]
         history = [r for st in self.newton_stats for r in st.residuals]
-        check_admissible(s, q["theta_L_deg"], prof["J"], f"ell_ec = {self.ell_ec:.4g}", history)
+        # per surface segment (3 samples each; X = R carries both one-sided values)
+        wet_seg = np.repeat(np.abs(prof["X"].reshape(-1, 3)[:, 1]) < 1.0, 3)
+        check_admissible(s, q["theta_L_deg"], prof["J"][~wet_seg], f"ell_ec = {self.ell_ec:.4g}",
+                         history, lam_wet=prof["J"][wet_seg])
         # first-order convergence in the element size: the last change estimates the error
         free = [st.theta_L_deg for st in self.levels if st.angle in ("mu", "prescribed")]
         err = abs(free[-1] - free[-2]) if len(free) >= 2 else float("nan")

@@ -33,6 +33,9 @@ from softwet.solvers import NewtonOptions, NewtonStats
 
 #: keep the factorisation while each iteration reduces the residual at least this much
 REFRESH = 0.1
+#: below NewtonOptions.floor * tol, a fresh Newton step that reduces the residual by less than
+#: this has reached the round-off floor (stiff, prestretched substrates: ~6e-10 at G = 1000)
+FLOOR_CONTRACTION = 0.5
 
 try:
     import pypardiso
@@ -191,8 +194,10 @@ def newton(model: MacroModel, gf: ng.GridFunction, opts: NewtonOptions, label: s
     take over when it fails).
 
     Newton with a backtracking line search on the Euclidean norm of the free residual, reusing
-    a factorisation while it contracts by REFRESH per iteration; raises ConvergenceError (with
-    the residual history) when it fails, leaving ``gf`` at the last iterate.
+    a factorisation while it contracts by REFRESH per iteration. Converged below ``opts.tol``,
+    or below ``opts.floor * tol`` where a step with a fresh Jacobian no longer descends (the
+    round-off floor). Raises ConvergenceError (with the residual history) when it fails,
+    leaving ``gf`` at the last iterate.
     """
     t0 = time.perf_counter()
     a, fes = model.form, model.fes
@@ -246,14 +251,19 @@ def newton(model: MacroModel, gf: ng.GridFunction, opts: NewtonOptions, label: s
             if not fresh:  # an old factorisation: try again with the Jacobian of this state
                 J = None
                 continue
+            if rn < opts.floor * opts.tol:
+                break      # no descent with a fresh Jacobian: the residual's round-off floor
             raise ConvergenceError(f"Newton{label}: line search failed at iteration "
                                    f"{stats.iterations}", stats.residuals + [rn_new])
         _numpy(gf.vec)[:] = _numpy(trial)
+        at_floor = fresh and rn < opts.floor * opts.tol and rn_new > FLOOR_CONTRACTION * rn
         if alpha < 1.0 or rn_new > REFRESH * rn:
             J = None  # slow contraction: refresh the Jacobian at the next iteration
         r, rn = r_new, rn_new
         stats.iterations += 1
         stats.residuals.append(rn)
+        if at_floor:  # a fresh Newton step that hardly helps below FLOOR * tol: round-off
+            break
     stats.seconds = time.perf_counter() - t0
     stats.converged = True
     return stats

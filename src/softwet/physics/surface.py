@@ -188,8 +188,9 @@ class SurfaceEnergies:
         return float(self.theta_Y(self.lam_inf))
 
     # -- admissibility -------------------------------------------------------------------------
-    def check_stretch(self, lam: Any, name: str = "lam") -> None:
-        """Raise unless lam is thermodynamically admissible and gives partial wetting.
+    def check_stretch(self, lam: Any, name: str = "lam", partial_wetting: bool = True) -> None:
+        """Raise unless lam is thermodynamically admissible and (``partial_wetting``) gives
+        partial wetting.
 
         Admissible: lam > 1/2 (lam gamma(lam) convex, d2/dlam2 = gamma^1 (2 - 1/lam); gamma > 0
         then holds since g >= 0; with constant energies, gamma^1 = 0, any lam > 0) and
@@ -202,7 +203,7 @@ class SurfaceEnergies:
             raise ParameterError(name, float(lam_arr[bad][0]), f"stretches > {lo:g}",
                                  "lam*gamma(lam) must be convex" if lo else "a positive stretch")
         c = self.cos_theta_Y(lam_arr)
-        if np.any(np.abs(c) >= 1):
+        if partial_wetting and np.any(np.abs(c) >= 1):
             i = int(np.argmax(np.abs(c)))
             raise ParameterError(name, float(lam_arr[i]), "stretches with |cos theta_Y(lam)| < 1",
                                  f"cos theta_Y = {c[i]:.4g}: not partial wetting "
@@ -223,9 +224,12 @@ class SurfaceEnergies:
 
 
 def check_admissible(surface: SurfaceEnergies, theta_L_deg: float, lam: np.ndarray, where: str,
-                     history: list[float] | None = None) -> None:
+                     history: list[float] | None = None, lam_wet: np.ndarray | None = None
+                     ) -> None:
     """Refuse a computed state (InadmissibleError, naming what is wrong) unless its liquid angle
-    is in (0, 180) degrees and every stretch is admissible (check_stretch)."""
+    is in (0, 180) degrees and every stretch is admissible (check_stretch). ``lam_wet``: stretches
+    of a wetted surface, which need only convexity (partial wetting concerns a dry surface: a
+    wetted one is not in contact with the vapour)."""
     from softwet.errors import InadmissibleError
 
     problems = []
@@ -233,6 +237,8 @@ def check_admissible(surface: SurfaceEnergies, theta_L_deg: float, lam: np.ndarr
         problems.append(f"theta_L = {theta_L_deg:.6g} deg is outside (0, 180)")
     try:
         surface.check_stretch(lam, "stretch")
+        if lam_wet is not None:
+            surface.check_stretch(lam_wet, "wetted stretch", partial_wetting=False)
     except ParameterError as err:
         problems.append(str(err))
     if problems:
