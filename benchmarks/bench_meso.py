@@ -30,6 +30,31 @@ def timed(fun, repeat: int = 5) -> tuple[float, object]:
     return statistics.median(times), out
 
 
+def fastest(fun, repeat: int = 3) -> tuple[float, object]:
+    """The shortest of ``repeat`` runs (the machine is shared) and the last result."""
+    times, out = [], None
+    for _ in range(repeat):
+        t = time.perf_counter()
+        out = fun()
+        times.append(time.perf_counter() - t)
+    return min(times), out
+
+
+def steep_rows() -> list[tuple[str, str, str]]:
+    """theta_Y^0 = 48.19 deg on soft substrates: the graded window against the uniform window of
+    the slope rule (MeshOptions(graded=False), the mesh before issue 12). At ell_ec = 100 the
+    uniform window refines without end (76k nodes and more, over 10 minutes): not run."""
+    rows = []
+    for ell, old in ((30.0, True), (100.0, False)):
+        for graded in (True, False) if old else (True,):
+            t, res = fastest(lambda ell=ell, graded=graded: equilibrium(
+                theta_Y0=48.19, ell_ec=ell, mesh=MeshOptions(graded=graded)))
+            rows.append((f"equilibrium theta_Y0 = 48.19, ell_ec = {ell:g}, "
+                         f"{'graded' if graded else 'uniform'} window (min of 3)", f"{t:.2f} s",
+                         f"{res.nodes} nodes, theta_L = {res.theta_L_deg:.5f} deg"))
+    return rows
+
+
 def main() -> None:
     _generated(False)  # symbolic code generation, once per process (~1.5 s), not timed
     rows = []
@@ -41,6 +66,7 @@ def main() -> None:
     rows.append(("branch ell_ec 1e-3 .. 1e2, >= 150 points", f"{t:.2f} s",
                  f"{ds.attrs['points']} points, {ds.attrs['corrector_iterations']} corrector its, "
                  f"{ds.attrs['remeshes']} remeshes"))
+    rows += steep_rows()
     # scaling of one Newton solve (stiff cold start) with the number of nodes
     for f in (1, 2, 4, 8):
         mesh = MeshOptions().refined(f)

@@ -112,6 +112,51 @@ def test_steep_front_is_mesh_converged(ell_ec):
     assert np.diff(base.x).min() <= MeshOptions().fine_spacing(base.params.h_a, steep) * 1.26
 
 
+def graded_and_uniform(**kw):
+    """The equilibrium on the graded window and on the uniform window of the slope rule (the
+    mesh before issue 12, converged where it finishes: docs/meso.md)."""
+    return equilibrium(**kw), equilibrium(**kw, mesh=MeshOptions(graded=False))
+
+
+def test_graded_window_agrees_with_the_uniform_window():
+    # theta_Y^0 = 48.19 deg: on graded windows that changed the spacing across the contact line
+    # theta_L moved by 0.015 deg here (softwet.meso.mesh.front_zone)
+    new, old = graded_and_uniform(theta_Y0=48.19, ell_ec=1.0)
+    assert abs(new.theta_L_deg - old.theta_L_deg) < 0.01
+    assert new.ridge_height == pytest.approx(old.ridge_height, rel=1e-3)
+    assert new.nodes < 0.7 * old.nodes
+
+
+def test_gentle_fronts_keep_the_uniform_window():
+    # theta_Y^0 = 21 deg (|h'| <= 0.8, fig:transition): the graded window is not used, node for
+    # node the same mesh and state as the uniform window
+    for kw in ({"ell_ec": 0.1}, {"ell_ec": 30.0, "lam_inf": 1.2, "gamma_SV1": 1.0}):
+        a = equilibrium(**kw)
+        b = equilibrium(**kw, mesh=MeshOptions(graded=False))
+        np.testing.assert_array_equal(a.x, b.x)
+        np.testing.assert_array_equal(a.h, b.h)
+
+
+#: theta_L at theta_Y^0 = 48.19 deg, ell_ec = 100 on the uniform window of the slope rule, from
+#: the code before the graded window (commit 596d565, softwet.meso.equilibrium.equilibrium with
+#: the default MeshOptions; REF_NODES nodes at the end, over an hour on 2 busy cores)
+REF_THETA_48_100 = None
+REF_NODES_48_100 = None
+
+
+@pytest.mark.slow
+def test_steep_soft_drop_on_the_graded_window():
+    # ell_ec = 10: a zone too coarse for the ridge tip's slope peak gave a state 0.1 deg off
+    new, old = graded_and_uniform(theta_Y0=48.19, ell_ec=10.0)
+    assert abs(new.theta_L_deg - old.theta_L_deg) < 0.01
+    assert new.nodes < 0.2 * old.nodes
+    res = equilibrium(theta_Y0=48.19, ell_ec=100.0)
+    assert abs(res.theta_L_deg - REF_THETA_48_100) < 0.01
+    assert res.nodes < 12_000 < REF_NODES_48_100
+    finer = equilibrium(theta_Y0=48.19, ell_ec=100.0, mesh=MeshOptions().refined())
+    assert abs(finer.theta_L_deg - res.theta_L_deg) < 0.01
+
+
 def test_long_wave_rigid_limit():
     # long-wave Young's law: slope^2 / 2 = 1 - cos theta_Y (small-slope energy m = 1 + z^2/2)
     res = equilibrium(ell_ec=1e-3, long_wave=True)

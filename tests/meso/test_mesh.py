@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import math
-from dataclasses import fields
+from dataclasses import fields, replace
 
 import numpy as np
 import pytest
 
 from softwet.errors import ParameterError
-from softwet.meso.mesh import MeshOptions, graded_mesh
+from softwet.meso.mesh import KINK, MeshOptions, front_zone, graded_mesh, zone_slope
 
 #: (r_cl, h_a, ell_ec, options): default, coarse, soft (domain set by ell_ec, spacing capped)
 CASES = [
@@ -158,3 +158,91 @@ def test_fine_spacing_follows_the_front_slope():
     assert o.fine_spacing(1e-3, 4.0) == pytest.approx(o.dx_cl * 1e-3 / 8)
     x, i = graded_mesh(1.0, 1e-3, 0.1, o, front_slope=4.0)
     assert np.diff(x)[i] == pytest.approx(o.dx_cl * 1e-3 / 8, rel=1e-9)
+
+
+# -- the graded window of steep fronts (curvature_spacing) -------------------------------------
+
+def steep_profile(r_cl, h_a, slope, tip=0.1):
+    """A front of slope ``slope`` reaching h = 2 h_a at r_cl (the drop at x < r_cl), and a
+    solid ridge whose slope peaks over ``tip`` h_a at the contact line, on a fine grid."""
+    x = np.unique(np.concatenate([np.linspace(0, 3 * r_cl, 3001),
+                                  r_cl + h_a * np.linspace(-60, 60, 120_001)]))
+    h = h_a + h_a * np.logaddexp(0, slope * np.log(2) * (r_cl - x) / h_a) / np.log(2)
+    xi = 5 * h_a * np.tanh((r_cl - x) / (tip * h_a)) * np.exp(-np.abs(x - r_cl) / (50 * h_a))
+    return x, np.column_stack([h, xi, np.zeros_like(x)])
+
+
+def test_graded_window_uniform_across_contact_line():
+    r_cl, h_a, slope = 1.0, 1e-3, 5.0
+    o = MeshOptions()
+    xp, f = steep_profile(r_cl, h_a, slope)
+    x, i = graded_mesh(r_cl, h_a, 0.1, o, front_slope=slope, profile=(xp, f))
+    d = np.diff(x)
+    lo, hi = front_zone(xp, f[:, 0], r_cl, h_a, o)
+    assert hi - r_cl == pytest.approx(r_cl - lo)  # symmetric about the contact line
+    assert r_cl - lo == pytest.approx(o.zone * h_a / slope, rel=0.05)  # the wet side: h = 11 h_a
+    inside = (x[:-1] >= lo) & (x[1:] <= hi)
+    assert inside.sum() > 20 and inside[i - 1] and inside[i]
+    # one spacing in the zone, between the slope rule of KINK times the front and of the front
+    np.testing.assert_allclose(d[inside], d[i], rtol=1e-9)
+    assert o.fine_spacing(h_a, KINK * slope) <= d[i] <= o.fine_spacing(h_a, slope)
+    # the tip's peak (a slope change of ~50 over 0.1 h_a) asks for more than the slope rule
+    assert d[i] < 0.5 * o.fine_spacing(h_a, slope)
+    # never coarser than the window of a gentle front, and graded no faster than the growth rule
+    assert np.all(d[1:-1] <= law(np.where(np.arange(d.size) < i, x[1:], x[:-1]), r_cl, h_a,
+                                 0.1, o)[1:-1] * (1 + RT))
+    ratio = d[1:] / d[:-1]
+    assert ratio[1:-1].max() <= (1 + o.growth) * (1 + 1e-6)
+    assert ratio[1:-1].min() >= (1 - o.growth) * (1 - 1e-6)
+    # far fewer nodes than the uniform window of the slope rule for the tip's spacing
+    uniform, _ = graded_mesh(r_cl, h_a, 0.1, replace(o, graded=False),
+                             front_slope=(o.dx_cl * h_a / d[i]) ** (2 / 3))
+    assert x.size < uniform.size / 5
+
+
+def test_graded_window_follows_the_state():
+    r_cl, h_a, slope = 1.0, 1e-3, 5.0
+    o = MeshOptions()
+    xp, f = steep_profile(r_cl, h_a, slope)
+    x, i = graded_mesh(r_cl, h_a, 0.1, o, front_slope=slope, profile=(xp, f))
+    # a sharper tip asks for a finer zone, a finer rule (curvature) too
+    sharper, j = graded_mesh(r_cl, h_a, 0.1, o, front_slope=slope,
+                             profile=steep_profile(r_cl, h_a, slope, tip=0.025))
+    assert np.diff(sharper)[j] < 0.5 * np.diff(x)[i]
+    finer, k = graded_mesh(r_cl, h_a, 0.1, o.refined(), front_slope=slope, profile=(xp, f))
+    assert np.diff(finer)[k] == pytest.approx(np.diff(x)[i] / 2, rel=0.05)
+    assert 1.7 <= finer.size / x.size <= 2.3
+
+
+def test_gentle_or_uniform_window_ignores_the_profile():
+    # fronts of slope <= 1 (theta_Y^0 = 21 deg) keep the uniform window node for node
+    r_cl, h_a = 1.0, 1e-3
+    xp, f = steep_profile(r_cl, h_a, 5.0)
+    for o, slope in ((MeshOptions(), 0.8), (MeshOptions(graded=False), 5.0)):
+        a, i = graded_mesh(r_cl, h_a, 0.1, o, front_slope=slope)
+        b, j = graded_mesh(r_cl, h_a, 0.1, o, front_slope=slope, profile=(xp, f))
+        np.testing.assert_array_equal(a, b)
+        assert i == j
+
+
+def test_zone_slope_is_the_front_not_a_spike():
+    r_cl, h_a, slope = 1.0, 1e-3, 4.0
+    xp, f = steep_profile(r_cl, h_a, slope, tip=1.0)
+    h = f[:, 0].copy()
+    o = MeshOptions()
+    chord = zone_slope(xp, h, r_cl, h_a, o)
+    assert 0.7 * slope < chord < slope  # the front's slope, lower at its foot
+    k = np.searchsorted(xp, r_cl + 0.1 * h_a)  # a one-element step of the film on the dry side
+    h[k:] -= 0.2 * h_a * np.exp(-(xp[k:] - xp[k]) / h_a)
+    assert np.max(np.abs(np.diff(h) / np.diff(xp))) > 50 * slope
+    assert zone_slope(xp, h, r_cl, h_a, o) == pytest.approx(chord, rel=1e-3)
+
+
+def test_refined_halves_the_curvature_rule():
+    o = MeshOptions()
+    assert o.refined().curvature == o.curvature / 2 and o.refined().zone == o.zone
+    assert o.refined_front().dx_cl == o.dx_cl / 2
+    assert o.refined_front().curvature == o.curvature / 2
+    for name, bad in (("curvature", 1.5), ("zone", 0.5), ("graded", 1)):
+        with pytest.raises(ParameterError, match=f"mesh.{name}"):
+            MeshOptions(**{name: bad})

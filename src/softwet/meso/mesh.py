@@ -1,7 +1,7 @@
 """Graded 1D meshes for the mesoscopic model.
 
 The spacing is ``dx_cl * h_a / max(1, s)**1.5`` in a window of half-width ``window * h_a`` around
-each contact line, s being the steepest film slope |h'|: the disjoining-pressure zone of a steep
+each contact line, s being the slope of the front: the disjoining-pressure zone of a steep
 front, where h falls from a few h_a to h_a and the ridge tip turns, is a fraction of h_a wide. A
 drop at a large angle on a soft substrate (theta_Y^0 = 48 deg: s = 2 to 4) is not resolved at 0.25
 h_a: discrete states 1.3 deg apart coexist there, and Newton fails on remeshing (measured: at s =
@@ -13,6 +13,18 @@ ell_ec, and the drop, of size r) with ~1/growth nodes per e-fold, without wastin
 The half-length of the domain is max(L_min r, r + L_ell ell_ec): in the soft regime the substrate
 relaxes over lengths of order ell_ec. Convergence criterion (docs/meso.md): theta_L changes by <
 0.01 deg when all spacings are halved (``refined()``) and when the domain is doubled.
+
+Steep fronts (s > 1) on a graded window (``graded``, the default; ``curvature_spacing``): a
+uniform window at the fine spacing costs 80 h_a / spacing nodes, and on soft substrates at
+theta_Y^0 = 48.19 deg the ridge tip needs 1e-3 h_a (a slope peak of 10 to 20 at the tip, 0.02
+h_a wide at ell_ec = 100), which the steepest-slope rule found only by refining without end
+(the tip's element slopes grow as the mesh refines): 45k to 76k nodes and over 10 minutes at
+ell_ec = 100. The graded window is built from the state of the previous mesh: uniform in a zone
+across the contact line (``front_zone``, the film thinner than ``zone`` h_a, the dry side up to
+where it is flat), at the spacing over which the sharpest slope change there is a fraction
+``curvature`` of the slope; elsewhere in the window that same rule, node by node, between the
+zone's spacing and dx_cl h_a; the growth rule outside. s is the chord of the front over the
+zone (``zone_slope``). The window of a gentle front (s <= 1) is the uniform one, node for node.
 """
 
 from __future__ import annotations
