@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+import scipy.sparse.linalg as spla
 
 from softwet.errors import ParameterError
 from softwet.meso.dynamics import Kinetics, MesoDynamics
@@ -127,3 +128,60 @@ def test_bad_input_and_failure_are_reported():
         bdf2(d, st, 1.0, StepOptions(dt0=1e-3, dt_min=1e-3, max_newton=1, newton_tol=1e-30),
              _diff(d))
     assert st.t == 0.0 and st.rejected >= 1  # nothing accepted, nothing lost
+
+
+@pytest.mark.parametrize("periodic", [False, True])
+@pytest.mark.parametrize("cj", [1e-2, 1.0, 1e4])
+def test_banded_factorisation_solves_like_sparse_lu(periodic, cj):
+    # the banded LU (open) and the banded LU bordered by node 0 (periodic) against SuperLU of
+    # the sparse Jacobian (itself checked against finite differences above)
+    d, rng = _system(periodic, 60)
+    y = d.state(*_fields(d)) + 1e-3 * rng.standard_normal(d.N)
+    y[d.dirichlet] = 0.0
+    r = rng.standard_normal(d.N)
+    J = d.jacobian(y, cj).tocsc()
+    ref = spla.splu(J).solve(r)
+    x = d.linearize(y, cj).solve(r)
+    # backward stable (normwise); forward as close as the conditioning allows (cond(J) grows
+    # like 1 / cj: 1e12 at cj = 1e-2, where both solvers differ by ~5e-10)
+    assert np.abs(J @ x - r).max() <= 1e-14 * abs(J).sum(axis=1).max() * np.abs(x).max()
+    tol = 1e-10 if cj >= 1 else 1e-8
+    assert np.abs(x - ref).max() <= tol * np.abs(ref).max()
+
+
+def test_periodic_border_columns_stay_normal_numbers():
+    # A11^-1 A12 decays away from the chain's ends; without the guard it passes through the
+    # subnormal range (slow arithmetic) on a long chain at a large cj
+    p = MesoParams(ell_ec=0.05, h_a=0.01).with_(lam_inf=1.2)
+    x = np.linspace(0.0, 20.0, 4000, endpoint=False)
+    d = MesoDynamics(p, x, Kinetics(), period=20.0)
+    y = d.state(np.full_like(x, 0.03) + 1e-3 * np.cos(x), 0 * x, d.du * x)
+    X = np.abs(d.linearize(y, 1e4).X)
+    assert np.all(X >= np.finfo(float).tiny)
+    assert np.max(X) > 1e-3  # and the guard is far below the columns' size
+
+
+def test_residual_after_linearize_and_kept_energy_are_those_of_the_state():
+    # the system keeps the gradient of its last linearisation and the last energy: they must
+    # be used only for that very state
+    d, rng = _system(True, 40)
+    y = d.state(*_fields(d))
+    yp = 0.1 * rng.standard_normal(d.N)
+    fresh = MesoDynamics(d.params, d.x, d.kinetics, d.period)
+    d.linearize(y, 3.0)
+    np.testing.assert_allclose(d.residual(y, yp), fresh.residual(y, yp), rtol=1e-12,
+                               atol=1e-13 * np.abs(fresh.residual(y, yp)).max())
+    y2 = y.copy()
+    y2[0] += 1e-3
+    d.linearize(y, 3.0)
+    assert np.array_equal(d.residual(y2, yp), fresh.residual(y2, yp))
+    assert d.free_energy(y) == fresh.free_energy(y)
+    assert d.free_energy(y2) == fresh.free_energy(y2) != fresh.free_energy(y)
+
+
+def test_periodic_bdf2_conserves_volume():
+    d, _ = _system(True, 60, Kinetics(1.0, 1.0))
+    st, hist = _run(d, d.state(*_fields(d)), 20.0, rtol=1e-4, atol=1e-8)
+    assert st.steps > 10
+    assert np.all(np.diff(hist[:, 1]) <= 1e-12 * abs(hist[0, 1]))
+    assert np.abs(hist[:, 2] / hist[0, 2] - 1).max() < 1e-12

@@ -235,3 +235,22 @@ def test_lam_of_matches_stretch_definition():
     v = np.array([0.0, 0.2, -0.1])
     np.testing.assert_allclose(lam_of(q, v, False), np.sqrt(1 + q**2) / (1 - v), rtol=1e-15)
     np.testing.assert_allclose(lam_of(q, v, True), (1 + q**2 / 2) / (1 - v), rtol=1e-15)
+
+
+def test_pull_back_is_dx_Bt_g_and_dx_Bt_H_B(case):
+    # the element maps applied by the structure of B (differences, selections) against B
+    # itself: locals (h', xi', u', h_a, h_b) = B (h, xi, u at node a, then at node b)
+    E, _, _ = case
+    ne = E.n - 1
+    rng = np.random.default_rng(3)
+    g, he = list(rng.standard_normal((5, ne))), list(rng.standard_normal((25, ne)))
+    B = np.zeros((ne, 5, 2 * NFIELD))
+    for k in range(NFIELD):
+        B[:, k, k], B[:, k, NFIELD + k] = -1 / E.dx, 1 / E.dx
+    B[:, 3, 0] = B[:, 4, NFIELD] = 1.0
+    H = np.array(he).reshape(5, 5, ne).transpose(2, 0, 1)
+    K = E.dx[:, None, None] * np.einsum("eki,ekl,elj->eij", B, H, B)
+    np.testing.assert_allclose(E._pull_back2(he).transpose(2, 0, 1), K, rtol=1e-12,
+                               atol=1e-13 * np.abs(K).max())
+    el = E.dx[:, None] * np.einsum("ek,eki->ei", np.array(g).T, B)
+    np.testing.assert_allclose(E._pull_back(g).T, el, rtol=1e-12, atol=1e-13 * np.abs(el).max())

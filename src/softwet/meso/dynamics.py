@@ -34,6 +34,10 @@ NDYN = 4  # h, xi, v, p per node
 
 
 SUBNORMAL_GUARD = 1e-200
+#: structurally nonzero entries of the node blocks (row field, column field; h, xi, v, p): the
+#: h rows hold K(h) p and its h derivative, the xi, v and p rows the energy Hessian in (h, xi, u)
+PATTERN = np.array([[1, 0, 0, 1], [1, 1, 1, 0], [1, 1, 1, 0], [1, 1, 1, 0]], dtype=bool)
+DIAG_PATTERN = PATTERN | np.eye(NDYN, dtype=bool)  # and the mass, p = dF/dh / w
 BAND = 2 * NDYN - 1  # lower and upper bandwidth of dF/dy + cj dF/dy' (neighbouring nodes)
 
 
@@ -105,11 +109,11 @@ def _band(D: np.ndarray, U: np.ndarray, L: np.ndarray) -> np.ndarray:
     # ab is Fortran-ordered, as gbtrf wants it: built as its transpose, column NDYN j + c of ab
     # at [j, c, :]; entry by entry (strided copies beat one fancy-indexed assignment here)
     abt = np.zeros((m, NDYN, 3 * BAND + 1))
-    for c in range(NDYN):
-        for r in range(NDYN):
-            abt[1:, c, 2 * BAND - NDYN + r - c] = U[r, c]
-            abt[:, c, 2 * BAND + r - c] = D[r, c]
-            abt[:-1, c, 2 * BAND + NDYN + r - c] = L[r, c]
+    for r, c in zip(*np.nonzero(DIAG_PATTERN), strict=True):
+        abt[:, c, 2 * BAND + r - c] = D[r, c]
+    for r, c in zip(*np.nonzero(PATTERN), strict=True):
+        abt[1:, c, 2 * BAND - NDYN + r - c] = U[r, c]
+        abt[:-1, c, 2 * BAND + NDYN + r - c] = L[r, c]
     ab = abt.reshape(NDYN * m, 3 * BAND + 1).T
     return ab
 
@@ -185,13 +189,18 @@ class MesoDynamics:
         return self._nodal(self.energy.gradient(self.energy_state(y), self.par))
 
     # -- mobility -------------------------------------------------------------------------------
-    def _mobility(self, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Element mobility Q_e = (Q(h_a) + Q(h_b)) / 2 / dx and dQ_e/dh at both nodes."""
+    def _mobility(self, h: np.ndarray, derivative: bool = True
+                  ) -> tuple[np.ndarray, np.ndarray | None]:
+        """Element mobility Q_e = (Q(h_a) + Q(h_b)) / 2 / dx and dQ_e/dh at both nodes (if
+        ``derivative``), Q(h) = h^3 / (3 eta) (eq:graddyn1)."""
         eta = self.kinetics.eta
         he = h[self.node]
         Q = he**3 / (3 * eta)
+        Qe = (Q[:-1] + Q[1:]) / (2 * self.dx)
+        if not derivative:
+            return Qe, None
         dQ = he**2 / eta
-        return (Q[:-1] + Q[1:]) / (2 * self.dx), np.stack([dQ[:-1], dQ[1:]], 1) / (2 * self.dx[:, None])
+        return Qe, np.stack([dQ[:-1], dQ[1:]], 1) / (2 * self.dx[:, None])
 
     def _divergence(self, flux: np.ndarray) -> np.ndarray:
         """K p from the element fluxes (node a to node b): + at a, - at b."""
@@ -206,7 +215,7 @@ class MesoDynamics:
     def residual(self, y: np.ndarray, yp: np.ndarray) -> np.ndarray:
         f, fp = self.split(y), self.split(yp)
         G = self._gradient(y)
-        Qe, _ = self._mobility(f[:, 0])
+        Qe, _ = self._mobility(f[:, 0], derivative=False)
         p = f[:, 3][self.node]
         Kp = self._divergence(Qe * (p[:-1] - p[1:]))
         z = self.kinetics.zeta
@@ -219,96 +228,100 @@ class MesoDynamics:
         R[self.dirichlet] = y[self.dirichlet]
         return R
 
-    def _blocks(self, y: np.ndarray, cj: float) -> tuple[np.ndarray, np.ndarray]:
-        """dF/dy + cj dF/dy' by parts: the element blocks Je (8, 8, ne) on the dofs of the
-        element's nodes (a, then b) and the nodal blocks Jn (4, 4, n), one array per entry.
+    def _blocks(self, y: np.ndarray, cj: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """dF/dy + cj dF/dy' as node blocks, one array per entry: the diagonal blocks D
+        (4, 4, n), and per element e (node a_e to node b_e) U (rows a, columns b) and L (rows b,
+        columns a), (4, 4, ne). Only the structurally nonzero entries are written (_PATTERN).
         Keeps the gradient for the residual at y."""
         f = self.split(y)
         G, Ke, hp = self.energy._hessian_parts(self.energy_state(y), self.par)
         self._kept_gradient = (y.copy(), self._nodal(G))
         z = self.kinetics.zeta
         ne = self.dx.size
-        Je = np.zeros((2 * NDYN, 2 * NDYN, ne))
+        U, L = np.zeros((NDYN, NDYN, ne)), np.zeros((NDYN, NDYN, ne))
+        Da, Db = np.empty((NDYN, NFIELD, ne)), np.empty((NDYN, NFIELD, ne))  # rows of a, of b
         # energy rows (node, field) -> dynamics rows: xi, u rows get H / zeta, p rows -H(h, .);
         # columns: (h, xi, u) -> (h, xi, v), v = u - u'_inf x
-        for al in range(2):
-            for k, (row, scale) in enumerate(((3, -1.0), (1, 1 / z), (2, 1 / z))):
-                for be in range(2):
-                    blk = Ke[NFIELD * al + k, NFIELD * be:NFIELD * (be + 1)]
-                    Je[NDYN * al + row, NDYN * be:NDYN * be + NFIELD] = scale * blk
-        # mobility: K(h) p and its derivative in h (h rows)
+        for k, (row, scale) in enumerate(((3, -1.0), (1, 1 / z), (2, 1 / z))):
+            np.multiply(Ke[k, NFIELD:], scale, out=U[row, :NFIELD])
+            np.multiply(Ke[NFIELD + k, :NFIELD], scale, out=L[row, :NFIELD])
+            np.multiply(Ke[k, :NFIELD], scale, out=Da[row])
+            np.multiply(Ke[NFIELD + k, NFIELD:], scale, out=Db[row])
+        # mobility: K(h) p and its derivative in h (h rows; Da, Db rows 0 are written here)
         Qe, dQe = self._mobility(f[:, 0])
+        assert dQe is not None
         p = f[:, 3][self.node]
         dp = p[:-1] - p[1:]
-        for ra, sign in ((0, 1.0), (NDYN, -1.0)):
-            Je[ra, 3] += sign * Qe
-            Je[ra, NDYN + 3] -= sign * Qe
-            Je[ra, 0] += sign * dQe[:, 0] * dp
-            Je[ra, NDYN] += sign * dQe[:, 1] * dp
-        # nodal: mass terms, the algebraic p = dF/dh / w, the Winkler Hessian (xi, u rows)
-        Jn = np.zeros((NDYN, NDYN, self.n))
+        U[0, 3], L[0, 3] = -Qe, -Qe
+        U[0, 0], L[0, 0] = dQe[:, 1] * dp, -dQe[:, 0] * dp
+        Da[0] = 0.0
+        Db[0] = 0.0
+        Da[0, 0], Db[0, 0] = dQe[:, 0] * dp, -dQe[:, 1] * dp
+        # nodal: mass terms, the algebraic p = dF/dh / w, the Winkler Hessian (xi, u rows);
+        # then the elements' diagonal blocks at their two nodes
+        D = np.zeros((NDYN, NDYN, self.n))
         for k in range(3):
-            Jn[k, k] = cj * self.w
-        Jn[3, 3] = self.w
+            D[k, k] = cj * self.w
+        D[3, 3] = self.w
         for i in range(2):
             for j in range(2):
-                Jn[1 + i, 1 + j] += self._fold(hp[2 * i + j]) / z
-        return Je, Jn
+                D[1 + i, 1 + j] += self._fold(hp[2 * i + j]) / z
+        for r in range(NDYN):
+            for c in range(NFIELD):
+                if r == 0 and c > 0:  # h rows: h and p columns only
+                    continue
+                if self.periodic:  # element e joins node e to node e + 1 (mod n)
+                    D[r, c] += Da[r, c]
+                    D[r, c, 1:] += Db[r, c, :-1]
+                    D[r, c, 0] += Db[r, c, -1]
+                else:
+                    D[r, c, :-1] += Da[r, c]
+                    D[r, c, 1:] += Db[r, c]
+        if self.periodic:
+            D[0, 3] += Qe + np.roll(Qe, 1)
+        else:
+            D[0, 3, :-1] += Qe
+            D[0, 3, 1:] += Qe
+        return D, U, L
 
     def jacobian(self, y: np.ndarray, cj: float) -> sps.csc_matrix:
         """dF/dy + cj dF/dy' as a sparse matrix (its structure does not depend on y)."""
-        Je, Jn = self._blocks(y, cj)
-        rows, cols, emask, nmask, drow, ddiag = self._pattern
-        vals = np.concatenate([Je[emask].ravel(), Jn[nmask].ravel()])
+        D, U, L = self._blocks(y, cj)
+        rows, cols, drow, ddiag = self._pattern
+        vals = np.concatenate([D[DIAG_PATTERN].ravel(), U[PATTERN].ravel(), L[PATTERN].ravel()])
         vals[drow] = 0.0  # v = 0 rows: identity
         vals[ddiag] = 1.0
         return sps.csc_matrix((vals, (rows, cols)), shape=(self.N, self.N))
 
     @property
     def _pattern(self) -> tuple[np.ndarray, ...]:
-        """COO rows and columns of jacobian(): the structurally nonzero entries of the element
-        blocks (h rows: h and p columns; xi, v, p rows: h, xi, v columns) and of the nodal ones
-        (diagonal, Winkler xi-u), the masks of both, the entries of the Dirichlet rows and the
-        one diagonal entry of each that holds the 1."""
+        """COO rows and columns of jacobian() (the entries of DIAG_PATTERN in D, of PATTERN in U
+        and L), the entries in the Dirichlet rows and the diagonal ones that hold their 1."""
         if self._coo is None:
-            fld = np.arange(2 * NDYN) % NDYN
-            emask = np.where(fld[:, None] == 0, (fld[None, :] == 0) | (fld[None, :] == 3),
-                             fld[None, :] < 3)
-            nmask = np.eye(NDYN, dtype=bool)
-            nmask[1, 2] = nmask[2, 1] = True
-            dof = NDYN * np.stack([self.node[:-1], self.node[1:]])  # (2, ne)
-            edof = (dof[:, None, :] + np.arange(NDYN)[None, :, None]).reshape(2 * NDYN, -1)
-            shape = (2 * NDYN, 2 * NDYN, edof.shape[1])
-            er = np.broadcast_to(edof[:, None, :], shape)[emask].ravel()
-            ec = np.broadcast_to(edof[None, :, :], shape)[emask].ravel()
-            ndof = NDYN * np.arange(self.n)[None, :] + np.arange(NDYN)[:, None]  # (4, n)
-            shape = (NDYN, NDYN, self.n)
-            nr = np.broadcast_to(ndof[:, None, :], shape)[nmask].ravel()
-            nc = np.broadcast_to(ndof[None, :, :], shape)[nmask].ravel()
-            rows, cols = np.concatenate([er, nr]), np.concatenate([ec, nc])
+            a, b = NDYN * self.node[:-1], NDYN * self.node[1:]
+            nd = NDYN * np.arange(self.n)
+            f = np.arange(NDYN)
+            rows, cols = [], []
+            for mask, r0, c0 in ((DIAG_PATTERN, nd, nd), (PATTERN, a, b), (PATTERN, b, a)):
+                ri, ci = np.nonzero(mask)
+                rows.append((r0[None, :] + f[ri][:, None]).ravel())
+                cols.append((c0[None, :] + f[ci][:, None]).ravel())
+            rows, cols = np.concatenate(rows), np.concatenate(cols)
             drow = np.flatnonzero(np.isin(rows, self.dirichlet))
-            # the nodal blocks come last: their diagonal entry of each Dirichlet row
             ddiag = np.flatnonzero(np.isin(rows, self.dirichlet) & (rows == cols))
-            ddiag = ddiag[ddiag >= er.size]
-            self._coo = (rows, cols, emask, nmask, drow, ddiag)
+            self._coo = (rows, cols, drow, ddiag)  # D comes first: one diagonal entry each
         return self._coo
 
     def banded(self, y: np.ndarray, cj: float) -> tuple:
         """dF/dy + cj dF/dy' assembled from the node blocks straight into gbtrf storage (kl =
         ku = BAND): ``(ab,)`` on open domains; on periodic ones ``(ab, a12, a21, a22)``, the
         chain of nodes 1 .. n-1 (elements 1 .. n-2) and its border node 0 (PeriodicLU)."""
-        Je, Jn = self._blocks(y, cj)
-        up, lo = Je[:NDYN, NDYN:], Je[NDYN:, :NDYN]  # rows a, columns b; rows b, columns a
-        D = Jn.copy()  # diagonal node blocks
+        D, up, lo = self._blocks(y, cj)
         if self.periodic:
             if self.n < 3:
                 raise np.linalg.LinAlgError("a periodic Jacobian needs at least 3 nodes")
-            D += Je[:NDYN, :NDYN]
-            D += np.roll(Je[NDYN:, NDYN:], 1, axis=-1)  # element e ends at node e + 1 (mod n)
             return (_band(D[..., 1:], up[..., 1:-1], lo[..., 1:-1]), (lo[..., 0], up[..., -1]),
                     (up[..., 0], lo[..., -1]), D[..., 0])
-        D[..., :-1] += Je[:NDYN, :NDYN]
-        D[..., 1:] += Je[NDYN:, NDYN:]
         ab = _band(D, up, lo)
         for r in self.dirichlet:  # v = 0 rows: identity
             j = np.arange(max(0, r - BAND), min(self.N, r + BAND + 1))
@@ -341,13 +354,13 @@ class MesoDynamics:
 
     def volume(self, y: np.ndarray) -> float:
         """Liquid volume sum w (h - h_a) (conserved exactly)."""
-        return float(np.dot(self.w, self.split(y)[:, 0] - self.params.h_a))
+        return float(np.sum(self.w * (self.split(y)[:, 0] - self.params.h_a)))
 
     def dissipation(self, y: np.ndarray) -> dict[str, float]:
         """D_h = p.K p, D_xi and D_u = sum (dF/dxi)^2 / (zeta w) (fig:dynamics (d))."""
         f = self.split(y)
         G = self._gradient(y)
-        Qe, _ = self._mobility(f[:, 0])
+        Qe, _ = self._mobility(f[:, 0], derivative=False)
         p = f[:, 3][self.node]
         z = self.kinetics.zeta
         free = np.ones(self.n, bool)
@@ -358,4 +371,4 @@ class MesoDynamics:
                 "D_u": float(np.sum(G[free, 2] ** 2 / self.w[free]) / z)}
 
     def xi_integral(self, y: np.ndarray) -> float:
-        return float(np.dot(self.w, self.split(y)[:, 1]))
+        return float(np.sum(self.w * self.split(y)[:, 1]))  # no BLAS thread pool on a shared machine

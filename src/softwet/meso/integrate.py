@@ -103,6 +103,12 @@ def _predict(st: BDF2State, t: float) -> np.ndarray:
     return out
 
 
+def _rms(v: np.ndarray, iwt: np.ndarray, n: int) -> float:
+    """Weighted RMS norm of v over the n unknowns where iwt (1 / weight) is nonzero."""
+    s = v * iwt
+    return math.sqrt(float(np.sum(s * s)) / n)
+
+
 def bdf2(system: Any, st: BDF2State, t_end: float, opts: StepOptions,
          differential: np.ndarray, energy: Callable[[np.ndarray], float] | None = None,
          on_step: Callable[[BDF2State], bool | None] | None = None) -> BDF2State:
@@ -116,6 +122,7 @@ def bdf2(system: Any, st: BDF2State, t_end: float, opts: StepOptions,
     accepted step) when the step size falls below ``dt_min``.
     """
     clock = time.perf_counter()
+    n_diff = int(np.count_nonzero(differential))
     e_now = energy(st.y) if energy is not None else None
     while st.t < t_end * (1 - 1e-15) - 1e-300:
         dt = min(st.dt, t_end - st.t)
@@ -124,6 +131,8 @@ def bdf2(system: Any, st: BDF2State, t_end: float, opts: StepOptions,
         base = a1 * st.y + (a2 * st.history[-1][1] if st.history else 0.0)
         y = _predict(st, st.t + dt) if st.history else st.y.copy()
         wt = opts.atol + opts.rtol * np.abs(st.y)
+        # 1 / wt on the differential unknowns, 0 elsewhere: norms without boolean gathers
+        iwt = np.where(differential, 1.0 / wt, 0.0)
         ok, reason, prev, lin = False, "", math.inf, None
         for _ in range(opts.max_newton):
             try:
@@ -141,7 +150,7 @@ def bdf2(system: Any, st: BDF2State, t_end: float, opts: StepOptions,
             if not np.all(np.isfinite(y)):
                 reason = "non-finite Newton iterate"
                 break
-            dn = math.sqrt(np.mean((d[differential] / wt[differential]) ** 2))
+            dn = _rms(d, iwt, n_diff)
             # converged, or stagnating at the round-off level well inside the error test
             if dn < opts.newton_tol or (dn < 1e-2 and dn > 0.5 * prev):
                 ok = True
@@ -153,7 +162,7 @@ def bdf2(system: Any, st: BDF2State, t_end: float, opts: StepOptions,
             reason = f"Newton did not converge in {opts.max_newton} iterations"
         if ok and st.history:
             est = ERROR_CONSTANT * (y - _predict(st, st.t + dt))
-            err = math.sqrt(np.mean((est[differential] / wt[differential]) ** 2))
+            err = _rms(est, iwt, n_diff)
         else:
             err = 0.5 if ok else math.inf
         if ok and err <= 1 and energy is not None:
