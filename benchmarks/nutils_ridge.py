@@ -69,6 +69,9 @@ class NutilsLevel:
     theta_L_deg: float
     ridge_height: float
     r: float
+    setup_seconds: float = 0.0      # refinement, bases, forms (System), constraints
+    prolong_seconds: float = 0.0    # L2 projection of the previous level's state
+    newton_seconds: float = 0.0     # assembly and PARDISO of the Newton iterations
 
 
 def start_mesh(prm: RidgeParams) -> tuple[Topology, function.Array]:
@@ -132,16 +135,18 @@ class NutilsRidge:
         J = function.J(X)
         energy = topo.integral(W * J, degree=5) + top.integral(gamma * lam * J, degree=6)
         th = math.radians(prm.theta_deg)
-        clR = topo.locate(X, [[prm.R, 0.0]], tol=1e-10, weights=np.ones(1))
-        clL = topo.locate(X, [[-prm.R, 0.0]], tol=1e-10, weights=np.ones(1))
+        # both contact lines in one sample of the top boundary (locating in its few elements is
+        # much cheaper than in the hierarchical volume); side = X / R is +1 at R and -1 at -R
+        cl = top.locate(X, [[prm.R, 0.0], [-prm.R, 0.0]], tol=1e-10, weights=np.ones(2))
+        side = X[0] / prm.R
+        right = (1 + side) / 2
         dP = prm.gamma_LV * math.sin(th) / r
-        work = (-prm.gamma_LV * (clR.integral(-math.cos(th) * v[0] + math.sin(th) * v[1])
-                                 + clL.integral(math.cos(th) * v[0] + math.sin(th) * v[1]))
+        work = (-prm.gamma_LV * cl.integral(-side * math.cos(th) * v[0] + math.sin(th) * v[1])
                 + top.integral(wet * dP * (-rp[1] * v[0] + rp[0] * v[1]) * J, degree=6))
-        r_row = clR.integral((r - (X[0] + u[0])) * s)
+        r_row = cl.integral(right * (r - (X[0] + u[0])) * s)
         residual = function.linearize(energy, "u:v,p:q") + work + r_row
         self.system = solver.System(residual, trial="u,p,r", test="v,q,s")
-        self.u, self.p, self.xi = u, p, clR.integral(u[1])
+        self.u, self.p, self.xi = u, p, cl.integral(right * u[1])
         sqr = (topo.boundary["bottom"].integral(u @ u * J, degree=4)
                + topo.boundary["left,right"].integral(u[0] ** 2 * J, degree=4))
         self.cons = solver.System(sqr, trial="u").solve_constraints(droptol=1e-14)
@@ -179,18 +184,21 @@ class NutilsRidge:
                 self.topo = self.topo.refined_by(near_contact_lines(corners, self.prm.R,
                                                                     self.ring))
             self._setup()
+            t1 = time.perf_counter()
             if level == 0 or not self.prolongate:
                 self.state = {"u": np.zeros((len(self.ubasis), 2)),
                               "p": np.zeros(len(self.pbasis)), "r": np.array(self.prm.R)}
             else:
                 self.state = self._prolongate(old_u, old_p)
+            t2 = time.perf_counter()
             its = self.solve_level()
+            t3 = time.perf_counter()
             xi = float(function.eval(self.xi, arguments=self.state))
             corners = element_corners(self.topo, self.geom)
             h_min = float((corners.max(axis=1) - corners.min(axis=1)).max(axis=1).min())
             yield NutilsLevel(level, len(self.topo), 2 * len(self.ubasis) + len(self.pbasis) + 1,
                               h_min, its, time.perf_counter() - t0, self.prm.theta_deg, xi,
-                              float(self.state["r"]))
+                              float(self.state["r"]), t1 - t0, t2 - t1, t3 - t2)
 
 
 def run(levels: int, prm: RidgeParams | None = None, ring: int = 0, tol: float = 1e-10,
@@ -213,7 +221,8 @@ def main() -> None:
         for st in model.levels(a.levels):
             print(f"level {st.level}: {st.elements} elements, {st.dofs} dofs, h_min {st.h_min:.3g}, "
                   f"{st.newton_iterations} Newton, {st.seconds:.2f} s, xi(R) = {st.ridge_height:.8f}, "
-                  f"r = {st.r:.6f}", flush=True)
+                  f"r = {st.r:.6f} (set-up {st.setup_seconds:.2f} s, projection "
+                  f"{st.prolong_seconds:.2f} s, Newton {st.newton_seconds:.2f} s)", flush=True)
     print(f"total {time.perf_counter() - t0:.2f} s")
 
 
