@@ -136,7 +136,8 @@ def full_fields(problem: MesoProblem, z: np.ndarray) -> tuple[np.ndarray, ...]:
 
 def adapt(state: State, mesh: MeshOptions, solver: NewtonOptions, max_remesh: int = 4) -> State:
     """Rebuild the mesh when it has been dilated too much, the domain is too short or long, or
-    the contact-line spacing is too coarse for the front's slope."""
+    the contact-line spacing is off the rule for the state (``spacing_ratio``: the slope rule,
+    or at a steep front the graded window, softwet.meso.mesh)."""
     tol = mesh.max_dilation
     for _ in range(max_remesh):
         p, pr, z = state.params, state.problem, state.z

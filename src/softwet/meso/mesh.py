@@ -29,6 +29,7 @@ zone (``zone_slope``). The window of a gentle front (s <= 1) is the uniform one,
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass, replace
 
@@ -221,11 +222,18 @@ def graded_mesh(r_cl: float, h_a: float, ell_ec: float, opts: MeshOptions,
                              f"(about {n * NODE_BYTES / 2**30:.3g} GiB)", "the domain is too long "
                              "or the spacing too fine: check --mesh-*, --volume, --ell-ec")
 
+    if graded:  # where the target is finer than the base rule, as lists (a scalar lookup each)
+        finer = np.nonzero(target < _base_spacing(xp, r_cl, fine, half, opts.growth, dx_max))[0]
+        lo, hi = (max(finer[0] - 1, 0), min(finer[-1] + 2, xp.size)) if finer.size else (0, 0)
+        xs, ts = xp[lo:hi].tolist(), target[lo:hi].tolist()
+
     def spacing(x: float) -> float:
         d = max(abs(x - r_cl) - half, 0.0)
         base = min(fine + opts.growth * d, dx_max)
-        if graded and xp[0] <= x <= xp[-1]:
-            return min(base, float(np.interp(x, xp, target)))
+        if graded and xs and xs[0] <= x <= xs[-1]:
+            k = min(bisect.bisect_right(xs, x), len(xs) - 1)
+            w = (x - xs[k - 1]) / (xs[k] - xs[k - 1])
+            return min(base, ts[k - 1] + w * (ts[k] - ts[k - 1]))
         return base
 
     def march(x: float, end: float) -> list[float]:
