@@ -14,7 +14,8 @@ assembly (``MesoDynamics.banded`` here, ``MesoDynamics.jacobian``, the COO build
 conversion to CSC, before), its factorisation (the rest of ``linearize``) and the linear solves.
 Per Newton iteration: "assembly" = residual + Jacobian assembly, "solve" = factorisation + solves,
 each summed over the run and divided by the Newton iterations; "other" is the rest of the wall
-time (predictor, error test, energy test, step records, snapshots, file output). The columns
+time (predictor, error test, energy test, step records, snapshots, file output). CPU is the
+process time of the run: the machine is shared, and wall times vary with the load. The columns
 "drops" and "max |dh|" compare the end states: the drop count, and max |h - h_pre| / max h_pre.
 
 Run: python benchmarks/bench_dewetting.py [--full] [--no-orig] [--repeats 2] [--orig /tmp/orig]
@@ -88,14 +89,14 @@ def worker(wavelengths: float, t_end: float, out: str) -> None:
     for k in acc:
         acc[k] = 0.0
     count.update(dict.fromkeys(count, 0))
-    t = time.perf_counter()
+    t, cpu = time.perf_counter(), time.process_time()
     ds = evolve(p, initial="film", length=length, t_end=t_end, snapshots=PARAMS["snapshots"])
-    wall = time.perf_counter() - t
+    wall, cpu = time.perf_counter() - t, time.process_time() - cpu
     a = ds.attrs
     np.save(out, ds["h"].values[-1])
     vol = ds["volume"].values
     print(json.dumps({
-        "wall": wall, "nodes": int(ds.sizes["x"]), "steps": int(a["stats_steps"]),
+        "wall": wall, "cpu": cpu, "nodes": int(ds.sizes["x"]), "steps": int(a["stats_steps"]),
         "rejected": int(a["stats_rejected"]), "newton": int(a["stats_newton_iterations"]),
         "jacobians": int(a["stats_jacobians"]), "drops": int(ds["n_drops"].values[-1]),
         "volume_drift": float(np.max(np.abs(vol / vol[0] - 1))),
@@ -118,6 +119,7 @@ def row(name: str, case: tuple[float, float], r: dict, dh: str) -> str:
     sol = (r["linearize"] - r["assembly"] + r["solve"] + r["shift"]) / its
     other = r["wall"] - r["residual"] - r["linearize"] - r["solve"] - r["shift"]
     return (f"| {case[0]:g} wl, t = {case[1]:g} ({r['nodes']} nodes) | {name} | {r['wall']:.1f} | "
+            f"{r['cpu']:.1f} | "
             f"{r['steps']} | {r['steps'] / r['wall']:.2f} | {r['wall'] / r['steps'] * 1e3:.0f} | "
             f"{its} | {r['jacobians']} | {asm * 1e3:.1f} | {sol * 1e3:.1f} | "
             f"{r['linearize'] / r['jacobians'] * 1e3:.0f} | {other / r['steps'] * 1e3:.1f} | "
@@ -138,9 +140,9 @@ def main() -> None:
     if not (args.orig / "src" / "softwet").is_dir():
         sys.exit(f"no pre-issue tree at {args.orig}: git -C {HERE} worktree add {args.orig} "
                  "596d565")
-    lines = ["| case | code | wall (s) | steps | steps/s | ms/step | Newton its | Jacobians | "
+    lines = ["| case | code | wall (s) | CPU (s) | steps | steps/s | ms/step | Newton its | Jacobians | "
              "assembly ms/it | solve ms/it | ms/Jacobian | other ms/step | drops end | "
-             "max dh vs pre | volume drift |", "|" + "---|" * 15]
+             "max dh vs pre | volume drift |", "|" + "---|" * 16]
     cases = [(MODEST, args.repeats, True)]
     if args.full:
         cases.append((FULL, 1, not args.no_orig))

@@ -158,8 +158,13 @@ class MesoDynamics:
 
     def energy_state(self, y: np.ndarray) -> np.ndarray:
         """Interleaved (h, xi, u) on the energy's (extended) nodes."""
-        f = self.split(y)[self.node]
-        return np.column_stack([f[:, 0], f[:, 1], f[:, 2] + self.du * self.xe]).ravel()
+        f = self.split(y)
+        out = np.empty((self.xe.size, NFIELD))
+        out[:self.n] = f[:, :NFIELD]
+        if self.periodic:
+            out[-1] = f[0, :NFIELD]
+        out[:, 2] += self.du * self.xe
+        return out.ravel()
 
     def state(self, h: np.ndarray, xi: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Consistent state: p = dF/dh / w for the given fields."""
