@@ -139,9 +139,13 @@ def test_gentle_fronts_keep_the_uniform_window():
 
 #: theta_L at theta_Y^0 = 48.19 deg, ell_ec = 100 on the uniform window of the slope rule, from
 #: the code before the graded window (commit 596d565, softwet.meso.equilibrium.equilibrium with
-#: the default MeshOptions; REF_NODES nodes at the end, over an hour on 2 busy cores)
-REF_THETA_48_100 = None
-REF_NODES_48_100 = None
+#: the default options), the slope it counts capped at 25: MeshOptions.fine_spacing patched to
+#: dx_cl h_a / max(1, min(s, 25))^1.5. Uncapped, that rule refines the ridge tip without end
+#: (617k nodes and growing; not finished after 88 min); the capped run ends at steepest slope
+#: 19.25 on REF_NODES_48_100 nodes, a fixed point of the uncapped rule (620 s on 2 busy cores;
+#: the same number to 1e-11 from today's code with MeshOptions(graded=False)).
+REF_THETA_48_100 = 19.25773963578401
+REF_NODES_48_100 = 99195
 
 
 @pytest.mark.slow
