@@ -141,9 +141,9 @@ def test_gentle_fronts_keep_the_uniform_window():
 #: the code before the graded window (commit 596d565, softwet.meso.equilibrium.equilibrium with
 #: the default options), the slope it counts capped at 25: MeshOptions.fine_spacing patched to
 #: dx_cl h_a / max(1, min(s, 25))^1.5. Uncapped, that rule refines the ridge tip without end
-#: (617k nodes and growing; not finished after 88 min); the capped run ends at steepest slope
-#: 19.25 on REF_NODES_48_100 nodes, a fixed point of the uncapped rule (620 s on 2 busy cores;
-#: the same number to 1e-11 from today's code with MeshOptions(graded=False)).
+#: (617k nodes and growing, unfinished); the capped run ends at steepest slope 19.25 on
+#: REF_NODES_48_100 nodes, a fixed point of the uncapped rule (the same number to 1e-11 from
+#: today's code with MeshOptions(graded=False) and the same cap; docs/meso.md).
 REF_THETA_48_100 = 19.25773963578401
 REF_NODES_48_100 = 99195
 

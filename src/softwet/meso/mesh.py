@@ -16,15 +16,16 @@ relaxes over lengths of order ell_ec. Convergence criterion (docs/meso.md): thet
 
 Steep fronts (s > 1) on a graded window (``graded``, the default; ``curvature_spacing``): a
 uniform window at the fine spacing costs 80 h_a / spacing nodes, and on soft substrates at
-theta_Y^0 = 48.19 deg the ridge tip needs 1e-3 h_a (a slope peak of 10 to 20 at the tip, 0.02
-h_a wide at ell_ec = 100), which the steepest-slope rule found only by refining without end
-(the tip's element slopes grow as the mesh refines): 45k to 76k nodes and over 10 minutes at
-ell_ec = 100. The graded window is built from the state of the previous mesh: uniform in a zone
-across the contact line (``front_zone``, the film thinner than ``zone`` h_a, the dry side up to
-where it is flat), at the spacing over which the sharpest slope change there is a fraction
-``curvature`` of the slope; elsewhere in the window that same rule, node by node, between the
-zone's spacing and dx_cl h_a; the growth rule outside. s is the chord of the front over the
-zone (``zone_slope``). The window of a gentle front (s <= 1) is the uniform one, node for node.
+theta_Y^0 = 48.19 deg the ridge tip carries a slope peak (|h'| 10 to 20, 0.02 h_a wide at
+ell_ec = 100, resolved here with ~1e-3 h_a) whose element slopes grow as the mesh refines: the
+steepest-slope rule refined it without end (24k, 38k, 76k, ... 617k nodes at ell_ec = 100,
+docs/meso.md). The graded window is built from the state of the previous mesh: uniform in a
+zone across the contact line (``front_zone``, the film thinner than ``zone`` h_a, the dry side
+up to where it is flat), at the spacing over which the sharpest slope change there is a
+fraction ``curvature`` of the slope; elsewhere in the window that same rule, node by node,
+between the zone's spacing and dx_cl h_a; the growth rule outside. s is the chord of the front
+over the zone (``zone_slope``). The window of a gentle front (s <= 1) is the uniform one, node
+for node.
 """
 
 from __future__ import annotations
