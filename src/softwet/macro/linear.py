@@ -60,6 +60,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -109,6 +110,16 @@ def _basis(kY: np.ndarray, h: np.ndarray, order: int) -> np.ndarray:
     out[thin] = _fundamental(kY[thin] + h[thin], order)
     out[~thin] = _exponential(kY[~thin], h[~thin], order)
     return out
+
+
+def _series(mode: Any, X: np.ndarray, k: np.ndarray, coef: np.ndarray) -> np.ndarray:
+    """sum_n coef_n mode(k_n X) at the points X (shape kept), in blocks of _CHUNK entries."""
+    flat = X.ravel()
+    out = np.empty(flat.size)
+    step = max(1, _CHUNK // k.size)
+    for i in range(0, flat.size, step):
+        out[i : i + step] = mode(np.outer(flat[i : i + step], k)) @ coef
+    return out.reshape(X.shape)
 
 
 def cosine_load_coefficients(
@@ -241,13 +252,7 @@ class LinearLayer:
         if not np.all(np.isfinite(X)) or np.any(np.abs(X) > self.width / 2 * (1 + 1e-12)):
             raise ParameterError("X", X, f"finite values in [-W/2, W/2] = +-{self.width / 2!r}")
         k, f = self.drop_coefficients(R, gamma_LV, theta_deg, n_modes)
-        xi_n = self.mode_response(k) * f
-        flat = X.ravel()
-        out = np.empty(flat.size)
-        step = max(1, _CHUNK // k.size)
-        for i in range(0, flat.size, step):
-            out[i : i + step] = np.cos(np.outer(flat[i : i + step], k)) @ xi_n
-        return out.reshape(X.shape)
+        return _series(np.cos, X, k, self.mode_response(k) * f)
 
 
 def drop_surface_displacement(
@@ -348,10 +353,4 @@ class LinearCylinder:
         if not np.all(np.isfinite(r)) or np.any(r < 0) or np.any(r > self.radius * (1 + 1e-12)):
             raise ParameterError("r", r, f"finite values in [0, radius] = [0, {self.radius!r}]")
         k, f = self.drop_coefficients(R, gamma_LV, theta_deg, n_modes)
-        xi_n = self.mode_response(k) * f
-        flat = r.ravel()
-        out = np.empty(flat.size)
-        step = max(1, _CHUNK // k.size)
-        for i in range(0, flat.size, step):
-            out[i : i + step] = j0(np.outer(flat[i : i + step], k)) @ xi_n
-        return out.reshape(r.shape)
+        return _series(j0, r, k, self.mode_response(k) * f)
