@@ -83,6 +83,7 @@ from softwet.meso.params import MesoParams
 from softwet.meso.problem import initial_radius
 
 sys.path.insert(0, str(Path(__file__).parent))  # bice_meso beside this file
+from bench_meso import timed  # noqa: E402
 from bice_meso import MesoBranch, MesoSpreading, strong_form  # noqa: E402
 
 REPEAT = 3
@@ -94,12 +95,7 @@ RTOL, ATOL, T_END = 1e-4, 1e-7, 100.0
 
 def best(fun: Callable[[], Any], repeat: int = REPEAT) -> tuple[float, Any]:
     """Minimum wall time over ``repeat`` runs and the last result."""
-    times, out = [], None
-    for _ in range(repeat):
-        t = time.perf_counter()
-        out = fun()
-        times.append(time.perf_counter() - t)
-    return min(times), out
+    return timed(fun, repeat, min)
 
 
 def theta_half(x: np.ndarray, f: np.ndarray, h_a: float) -> float:

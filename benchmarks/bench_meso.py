@@ -21,23 +21,14 @@ from softwet.meso.problem import initial_radius
 from softwet.solvers import NewtonOptions
 
 
-def timed(fun, repeat: int = 5) -> tuple[float, object]:
+def timed(fun, repeat: int = 5, reduce=statistics.median) -> tuple[float, object]:
+    """``reduce`` (median; min on a shared machine) of ``repeat`` wall times, and the last result."""
     times, out = [], None
     for _ in range(repeat):
         t = time.perf_counter()
         out = fun()
         times.append(time.perf_counter() - t)
-    return statistics.median(times), out
-
-
-def fastest(fun, repeat: int = 3) -> tuple[float, object]:
-    """The shortest of ``repeat`` runs (the machine is shared) and the last result."""
-    times, out = [], None
-    for _ in range(repeat):
-        t = time.perf_counter()
-        out = fun()
-        times.append(time.perf_counter() - t)
-    return min(times), out
+    return reduce(times), out
 
 
 def steep_rows() -> list[tuple[str, str, str]]:
@@ -47,8 +38,8 @@ def steep_rows() -> list[tuple[str, str, str]]:
     rows = []
     for ell, old in ((30.0, True), (100.0, False)):
         for graded in (True, False) if old else (True,):
-            t, res = fastest(lambda ell=ell, graded=graded: equilibrium(
-                theta_Y0=48.19, ell_ec=ell, mesh=MeshOptions(graded=graded)))
+            t, res = timed(lambda ell=ell, graded=graded: equilibrium(
+                theta_Y0=48.19, ell_ec=ell, mesh=MeshOptions(graded=graded)), 3, min)
             rows.append((f"equilibrium theta_Y0 = 48.19, ell_ec = {ell:g}, "
                          f"{'graded' if graded else 'uniform'} window (min of 3)", f"{t:.2f} s",
                          f"{res.nodes} nodes, theta_L = {res.theta_L_deg:.5f} deg"))

@@ -239,18 +239,6 @@ class MesoEnergy:
                 ab[u + a - b, node + 1 + b] += hp[2 * a + b]
         return G, ab
 
-    def gradient_and_hessian_coo(self, y: np.ndarray, par: dict) -> tuple[np.ndarray, ...]:
-        """Gradient and Hessian as COO triplets (rows, cols, values; duplicates to be summed)."""
-        G, Ke, hp = self._hessian_parts(y, par)
-        loc = np.arange(2 * NFIELD)[:, None] + NFIELD * np.arange(self.n - 1)[None, :]
-        rows = np.broadcast_to(loc[:, None, :], Ke.shape).ravel()
-        cols = np.broadcast_to(loc[None, :, :], Ke.shape).ravel()
-        node = NFIELD * np.arange(self.n)
-        nr = [node + 1 + a for a in range(2) for b in range(2)]
-        nc = [node + 1 + b for a in range(2) for b in range(2)]
-        return (G, np.concatenate([rows, *nr]), np.concatenate([cols, *nc]),
-                np.concatenate([Ke.ravel(), *hp]))
-
     def dgradient_dilation(self, y: np.ndarray, par: dict) -> np.ndarray:
         """d/de of the gradient when the mesh is dilated, x -> (1 + e) x, at e = 0.
 
