@@ -30,9 +30,9 @@ Columns:
   softwet (the fold of the constant-tension tip stops Newton beyond it) is shown for comparison,
   with the ratios it would give.
 * equal accuracy: for each Nutils level, the wall time softwet needs for the same error, by
-  log-log interpolation on softwet's error-vs-time curve, and the speed ratio. The same for the
-  prototype ``graded`` option (P2/P1 on a graded start mesh, not softwet's default), which shows
-  what a start mesh graded towards the contact lines would pay.
+  log-log interpolation on softwet's error-vs-time curve, and the speed ratio. The same for
+  softwet on its start mesh graded towards the contact lines (``RefineOptions(grade=0.5)``, from
+  8 x 8 elements to the default's W / 48 at the contact lines; an option, not the default).
 """
 
 from __future__ import annotations
@@ -64,8 +64,8 @@ RIDGE = ridge_options.RIDGE
 #: the reference: P3/P2 on the start mesh graded 0.5 from 1/6 R (its levels 0-4 converge; the
 #: fold stops Newton at level 5)
 REFERENCE = ridge_options.Discretisation(order=3, nx=16, grade=0.5)
-#: the prototype option measured beside the default: P2/P1 graded 0.5 from an 8 x 8 start mesh
-GRADED = ridge_options.Discretisation(order=2, nx=8, grade=0.5)
+#: softwet's graded start mesh measured beside the default (RefineOptions.grade; from 8 x 8)
+GRADED = dict(grade=0.5, nx_far=8)
 
 
 @dataclass
@@ -86,11 +86,11 @@ class Curve:
         return np.abs(np.asarray(self.xi) - ref)
 
 
-def _quiet_equilibrium(levels: int, nx: int = 48):
+def _quiet_equilibrium(levels: int, nx: int = 48, **refine: float):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # the expected constant-gamma warning
         return equilibrium(**RIDGE, refine_opts=RefineOptions(levels=levels, ell_resolution=0,
-                                                              nx=nx))
+                                                              nx=nx, **refine))
 
 
 def _fresh_pattern() -> None:
@@ -134,10 +134,11 @@ def _curve(name: str, run: Callable[[int], list[LevelStats]], max_level: int,
     return c
 
 
-def softwet_curve(max_level: int, repeat: int) -> Curve:
-    """softwet's default: a separate ``equilibrium(levels=L)`` per L."""
-    _quiet_equilibrium(0)                                   # warm-up: NGSolve, MKL, forms
-    return _curve("softwet", lambda L: _quiet_equilibrium(L).levels, max_level, repeat)
+def softwet_curve(max_level: int, repeat: int, name: str = "softwet", **refine: float) -> Curve:
+    """softwet (default start mesh, or the RefineOptions ``refine``): a separate
+    ``equilibrium(levels=L)`` per L."""
+    _quiet_equilibrium(0, **refine)                         # warm-up: NGSolve, MKL, forms
+    return _curve(name, lambda L: _quiet_equilibrium(L, **refine).levels, max_level, repeat)
 
 
 def option_curve(disc: ridge_options.Discretisation, max_level: int, repeat: int,
@@ -233,7 +234,8 @@ def main() -> None:
                     help="Nutils refines the elements within RING layers of the contact lines")
     ap.add_argument("--nutils-nprocs", type=int, default=1,
                     help="Nutils assembly processes (softwet assembles on one core)")
-    ap.add_argument("--no-graded", action="store_true", help="skip the prototype graded mesh")
+    ap.add_argument("--no-graded", action="store_true",
+                    help="skip softwet on the graded start mesh (RefineOptions.grade = 0.5)")
     ap.add_argument("--variants", action="store_true",
                     help="add the other prototype options of the analysis: P3/P2 graded and "
                     "P2/P1 with marking fraction 0.5")
@@ -252,7 +254,7 @@ def main() -> None:
     print(f"softwet done ({time.perf_counter() - t_start:.0f} s)", file=sys.stderr, flush=True)
     curves = [sw]
     if not a.no_graded:
-        curves.append(option_curve(GRADED, a.graded_levels, a.repeat, "graded (prototype)"))
+        curves.append(softwet_curve(a.graded_levels, a.repeat, "softwet graded", **GRADED))
     if a.variants:
         curves.append(option_curve(REFERENCE, 3, a.repeat, "P3 graded (prototype)"))
         curves.append(option_curve(ridge_options.Discretisation(fraction=0.5), a.softwet_levels,

@@ -11,11 +11,9 @@ bench_nutils.py (same problem: constant tension 1, 90 deg, full domain, ell_ec =
   P4/P3 space, into which the P3/P2 state is copied by ``GridFunction.Set`` (exact for a
   contained polynomial; softwet's dof-copy embedding exists for order 2 only).
 * ``nx``: start-mesh elements across the width (softwet: 48).
-* ``grade``, ``h_cl``: a graded start mesh. From the ``nx`` mesh, the triangles larger than
-  max(h_cl, grade * distance to the nearest contact line) are bisected (NGSolve's conforming
-  bisection, no solve) until none is: element sizes grow linearly away from the contact lines,
-  so the mesh resolves the singular corner at the tip with few elements, while the far field
-  stays at W / nx.
+* ``grade``, ``h_cl``: a graded start mesh (softwet.macro.refine.grade_towards_contact_lines,
+  softwet's ``RefineOptions.grade``): from the ``nx`` mesh, the triangles larger than
+  max(h_cl, grade * distance to the nearest contact line) are bisected until none is.
 * ``fraction``: the marking fraction of the residual indicator (softwet: 0.15).
 """
 
@@ -30,10 +28,10 @@ import ngsolve as ng
 import numpy as np
 
 from softwet.macro.equilibria import LevelStats, MacroSolver
-from softwet.macro.mesh import element_vertices, structured_mesh, vertices
+from softwet.macro.mesh import structured_mesh
 from softwet.macro.model import MacroModel
 from softwet.macro.params import NEWTON, MacroParams, RefineOptions
-from softwet.macro.refine import element_sums, symmetrise
+from softwet.macro.refine import element_sums, grade_towards_contact_lines, symmetrise
 from softwet.macro.refine import refine as mark_and_refine
 
 #: the constant-tension ridge of bench_nutils.py ("tension 1": gamma_SL = gamma_SV = gamma_LV)
@@ -56,28 +54,6 @@ class Discretisation:
         return f"P{self.order}/P{self.order - 1}, nx {self.nx}{g}, fraction {self.fraction:g}"
 
 
-def element_size_and_distance(mesh: ng.Mesh, R: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
-    """Longest edge of each triangle and the distance of its nearest vertex to (+-R, 0)."""
-    v = vertices(mesh)[element_vertices(mesh)]
-    h = np.linalg.norm(v - np.roll(v, 1, axis=1), axis=2).max(axis=1)
-    d = np.hypot(np.abs(v[..., 0]) - R, v[..., 1]).min(axis=1)
-    return h, d
-
-
-def grade_mesh(mesh: ng.Mesh, grade: float, h_cl: float, full_domain: bool) -> None:
-    """Bisect until every triangle is at most max(h_cl, grade * distance to a contact line)."""
-    for _ in range(60):
-        h, d = element_size_and_distance(mesh)
-        mark = h > np.maximum(h_cl, grade * d) * (1 + 1e-9)
-        if not mark.any():
-            return
-        if full_domain:  # keep the mirror symmetry of the full domain
-            mark = symmetrise(mesh, mark.astype(float)) > 0
-        mesh.SetRefinementFlags(mark.tolist())
-        mesh.Refine()
-    raise RuntimeError("grading did not terminate")
-
-
 class OptionSolver(MacroSolver):
     """MacroSolver on another discretisation (the physics and the level loop are softwet's)."""
 
@@ -88,7 +64,7 @@ class OptionSolver(MacroSolver):
         self.disc = disc
         self.mesh = structured_mesh(params.width, params.depth, disc.nx, params.full_domain)
         if disc.grade is not None:
-            grade_mesh(self.mesh, disc.grade, disc.h_cl, params.full_domain)
+            grade_towards_contact_lines(self.mesh, disc.grade, disc.h_cl, params.full_domain)
         self.model = MacroModel(self.mesh, params, order=disc.order)
         self.enriched = MacroModel(self.mesh, params, order=disc.order + 1)
         self.gf = ng.GridFunction(self.model.fes, autoupdate=True)

@@ -11,6 +11,7 @@ import pytest
 
 from softwet.io.netcdf import read_netcdf, write_netcdf
 from softwet.macro import RefineOptions, equilibrium
+from softwet.macro.mesh import contact_neighbours
 from softwet.macro.model import NUMBERS
 from softwet.macro.refine import embed, h1_embed
 
@@ -62,3 +63,18 @@ def test_pre_refined_levels_are_written_and_read(tmp_path):
     assert np.isnan(ds["level_theta_L_deg"].values[angles.index("pre-refined")])
     assert float(ds["theta_L_deg"]) == pytest.approx(res.theta_L_deg, abs=1e-12)
     json.loads(json.dumps(res.scalars))     # the scalars stay finite and JSON-encodable
+
+
+def test_graded_start_mesh_resolves_the_contact_line_and_converges_to_the_same_state():
+    """RefineOptions.grade: the contact-line elements are at most W / nx (as on the uniform
+    start mesh), the far field W / nx_far, and the result agrees with the uniform mesh's to
+    the first-order error estimate 6 d / ell_ec deg (RefineOptions) of the coarser of the two."""
+    case = dict(ell_ec=1.0, gamma_SV1=1.0, lam_inf=1.2)
+    graded = equilibrium(**case, refine_opts=RefineOptions(levels=3, ell_resolution=0, grade=0.5))
+    uniform = equilibrium(**case, refine_opts=RefineOptions(levels=5, ell_resolution=0))
+    assert graded.levels[0].dofs < uniform.levels[0].dofs / 3
+    start = equilibrium(**case, refine_opts=RefineOptions(levels=0, grade=0.5, ell_resolution=0))
+    assert max(contact_neighbours(start._solver.mesh)) <= 8.0 / 48 * (1 + 1e-9)
+    d = 8.0 / 48 / 2**5                       # the uniform run's contact-line elements
+    assert abs(graded.theta_L_deg - uniform.theta_L_deg) < 6 * d / case["ell_ec"] * 1.5
+    assert abs(graded.ridge_height / uniform.ridge_height - 1) < 2e-3

@@ -22,7 +22,13 @@ from softwet.errors import ConvergenceError, ParameterError
 from softwet.macro.mesh import contact_neighbours, min_element_size, structured_mesh, top_nodes
 from softwet.macro.model import MacroModel
 from softwet.macro.params import NEWTON, MacroParams, RefineOptions
-from softwet.macro.refine import contact_line_elements, indicators, refine, symmetrise
+from softwet.macro.refine import (
+    contact_line_elements,
+    grade_towards_contact_lines,
+    indicators,
+    refine,
+    symmetrise,
+)
 from softwet.macro.solver import newton
 from softwet.physics.surface import check_admissible
 from softwet.solvers import NewtonOptions, NewtonStats
@@ -71,8 +77,13 @@ class MacroSolver:
         self.params, self.refine_opts, self.newton_opts = params, refine_opts, newton_opts
         # the plane's full width, or twice the radius around an axis, at the same element size
         extent = 2 * params.geom.substrate_extent(params.width)
-        self.mesh = structured_mesh(extent, params.depth, round(refine_opts.nx * extent / params.width),
+        ro = refine_opts
+        nx = ro.nx_far if ro.grade > 0 else ro.nx
+        self.mesh = structured_mesh(extent, params.depth, round(nx * extent / params.width),
                                     params.full_domain)
+        if ro.grade > 0:
+            grade_towards_contact_lines(self.mesh, ro.grade, params.width / ro.nx,
+                                        params.full_domain)
         self.model = MacroModel(self.mesh, params)
         self.enriched = MacroModel(self.mesh, params, order=3)
         self.gf = ng.GridFunction(self.model.fes, autoupdate=True)

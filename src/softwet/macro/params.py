@@ -113,6 +113,12 @@ class RefineOptions:
     at the contact line, where the point force sits; ``pre_refine`` bisects those directly
     while the next level holds the angle too, and the first solve is on the last held level
     (the same meshes: tests/macro/test_model.py).
+
+    ``grade`` > 0 replaces the uniform start mesh by one graded towards the contact lines: the
+    same W / nx elements at the contact lines, growing linearly with the distance from them to
+    the far-field W / nx_far. It pays where few levels are solved (the far field of the uniform
+    mesh is re-solved on every level: docs/benchmarks.md, Nutils); the default stays uniform,
+    the mesh of the paper's levels and of docs/macro.md's convergence tables.
     """
 
     levels: int = param(13, "adaptive refinement levels after the start mesh (each halves the "
@@ -126,6 +132,12 @@ class RefineOptions:
                                   "contact-line elements are ell_ec / ELL_RESOLUTION (0: "
                                   "exactly --levels)", lo=0)
     max_levels: int = param(18, "most levels the ell_ec resolution may add", lo=0, hi=30)
+    grade: float = param(0.0, "grade the start mesh towards the contact lines: from NX_FAR "
+                         "elements across the width, bisect until every element is at most "
+                         "max(W / NX, GRADE x its distance to the contact line) (0: the uniform "
+                         "W / NX mesh)", lo=0, hi=2)
+    nx_far: int = param(8, "start-mesh elements across the width far from the contact lines, "
+                        "when GRADE > 0", lo=2, hi=2000)
     pre_refine: bool = param(True, "bisect the contact-line elements of the coarse levels that "
                              "hold the angle and are followed by such a level, without solving "
                              "on them (they only build the mesh; off: solve and mark by the "

@@ -91,3 +91,22 @@ def refine(mesh: ng.Mesh, eta: np.ndarray, fraction: float) -> int:
     mesh.SetRefinementFlags(mark.tolist())
     mesh.Refine()
     return int(mark.sum())
+
+
+def grade_towards_contact_lines(mesh: ng.Mesh, grade: float, h_cl: float, full_domain: bool,
+                                R: float = 1.0) -> int:
+    """Bisect (conforming, no solve) until every triangle's longest edge is at most
+    max(h_cl, grade * distance of its nearest vertex to a contact line (+-R, 0)); returns the
+    number of bisection sweeps. The full domain keeps its mirror symmetry."""
+    for sweep in range(64):
+        v = vertices(mesh)[element_vertices(mesh)]
+        h = np.linalg.norm(v - np.roll(v, 1, axis=1), axis=2).max(axis=1)
+        d = np.hypot(np.abs(v[..., 0]) - R, v[..., 1]).min(axis=1)
+        mark = (h > np.maximum(h_cl, grade * d) * (1 + 1e-9)).astype(float)
+        if not mark.any():
+            return sweep
+        if full_domain:
+            mark = symmetrise(mesh, mark)
+        mesh.SetRefinementFlags((mark > 0).tolist())
+        mesh.Refine()
+    raise RuntimeError("grading the start mesh did not terminate")
