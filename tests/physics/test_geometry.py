@@ -69,5 +69,24 @@ def test_geometries_by_name_and_the_mesoscopic_refusal():
         geometry("spherical")
     from softwet.meso import MesoParams
 
-    with pytest.raises(ParameterError, match="not implemented yet"):
-        MesoParams(geometry="axisymmetric")
+    assert MesoParams(geometry="axisymmetric").J_inf == 1.0  # supported (issue 13)
+    with pytest.raises(ParameterError, match="full_domain"):  # the domain ends at the axis
+        MesoParams(geometry="axisymmetric", full_domain=True)
+
+
+@pytest.mark.parametrize("geom", GEOMS, ids=lambda g: g.name)
+def test_element_quadrature_is_the_share_of_the_nodal_weights(geom):
+    """dx element_average summed over the elements is nodal_weights; dx element_measure the
+    integral of the measure over the element; both weights of degree ``dimension`` in x."""
+    x = np.sort(np.random.default_rng(1).uniform(0, 2, 30))
+    h = np.cos(2 * x) + 2
+    a, b = x[:-1], x[1:]
+    assert np.sum((b - a) * geom.element_average(h[:-1], h[1:], a, b)) == pytest.approx(
+        np.dot(geom.nodal_weights(x), h), rel=1e-13)
+    one = np.ones_like(a)
+    np.testing.assert_allclose((b - a) * geom.element_average(one, one, a, b),
+                               (b - a) * geom.element_measure(a, b), rtol=1e-13)
+    exact = [quad(geom.measure, lo, hi)[0] for lo, hi in zip(a, b, strict=True)]
+    np.testing.assert_allclose((b - a) * geom.element_measure(a, b), exact, rtol=1e-12)
+    np.testing.assert_allclose(geom.nodal_weights(1.3 * x),
+                               1.3**geom.dimension * geom.nodal_weights(x), rtol=1e-13)

@@ -30,7 +30,11 @@ def drops(h: np.ndarray, w: np.ndarray, h_a: float, periodic: bool) -> tuple[int
 
 def single_drop_angle(x: np.ndarray, h: np.ndarray, xi: np.ndarray, params: MesoParams,
                        period: float | None) -> tuple[float, float]:
-    """theta_L and r of the one drop (a periodic domain is rolled so the drop is inside)."""
+    """theta_L and r of the one drop (a periodic domain is rolled so the drop is inside; a
+    radial one, r in [0, L], is mirrored to the section through the axis)."""
+    if not params.geom.mirrored:
+        x, h, xi = (np.concatenate([-x[:0:-1], x]), np.concatenate([h[:0:-1], h]),
+                    np.concatenate([xi[:0:-1], xi]))
     if period is not None:
         wet = h > H_PIN * params.h_a
         start = int(np.flatnonzero(~wet & np.roll(wet, 1))[0])  # first dry node after the drop

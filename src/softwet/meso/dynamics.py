@@ -16,6 +16,11 @@ F(y, y') = 0 with Jacobian dF/dy + cj dF/dy', shared by the BDF2 integrator here
 
 Periodic domains (films, many drops): x holds n distinct nodes and the last element joins node
 n-1 to node 0 across the period; u = u'_inf x + v with v periodic.
+
+Around an axis (Axisymmetric, issue 13) x is the radius r in [0, L]: the radial thin-film flow
+dh/dt = (1/r) d/dr [r Q(h) dp/dr] in weak form on 2 pi r dr, i.e. K's element mobility times
+the element's mean measure 2 pi r_mid (``Geometry.element_measure``; exact for the element-wise
+constant flux), w the disc weights; v = 0 on the axis (u = 0, regularity) and at r = L.
 """
 
 from __future__ import annotations
@@ -128,6 +133,9 @@ class MesoDynamics:
         self.n = self.x.size
         self.N = NDYN * self.n
         self.periodic = period is not None
+        if self.periodic and not params.geom.mirrored:
+            raise ParameterError("period", period, f"None for the geometry {params.geometry!r}",
+                                 "its domain r in [0, L] is bounded by the axis")
         if self.periodic:
             if not period > self.x[-1] - self.x[0]:
                 raise ParameterError("period", period, f"> x[-1] - x[0] = {np.ptp(self.x):g}")
@@ -142,6 +150,8 @@ class MesoDynamics:
         w = params.geom.nodal_weights(xe)
         self.w = np.bincount(self.node, weights=w, minlength=self.n)
         self.dx = np.diff(xe)
+        self.measure = np.broadcast_to(np.asarray(  # mean measure per element: 1 in the plane
+            params.geom.element_measure(xe[:-1], xe[1:], np), dtype=float), self.dx.shape)
         self.du = params.surface.du_inf
         self.xe = xe
         # dofs: differential (h, xi, v) and algebraic (p); v fixed at the ends if not periodic
@@ -196,16 +206,17 @@ class MesoDynamics:
     # -- mobility -------------------------------------------------------------------------------
     def _mobility(self, h: np.ndarray, derivative: bool = True
                   ) -> tuple[np.ndarray, np.ndarray | None]:
-        """Element mobility Q_e = (Q(h_a) + Q(h_b)) / 2 / dx and dQ_e/dh at both nodes (if
-        ``derivative``), Q(h) = h^3 / (3 eta) (eq:graddyn1)."""
+        """Element mobility Q_e = (Q(h_a) + Q(h_b)) / 2 / dx (times the element's mean measure
+        around an axis) and dQ_e/dh at both nodes (if ``derivative``), Q(h) = h^3 / (3 eta)
+        (eq:graddyn1)."""
         eta = self.kinetics.eta
         he = h[self.node]
         Q = he**3 / (3 * eta)
-        Qe = (Q[:-1] + Q[1:]) / (2 * self.dx)
+        Qe = (Q[:-1] + Q[1:]) * self.measure / (2 * self.dx)
         if not derivative:
             return Qe, None
         dQ = he**2 / eta
-        return Qe, np.stack([dQ[:-1], dQ[1:]], 1) / (2 * self.dx[:, None])
+        return Qe, np.stack([dQ[:-1], dQ[1:]], 1) / (2 * self.dx[:, None]) * self.measure[:, None]
 
     def _divergence(self, flux: np.ndarray) -> np.ndarray:
         """K p from the element fluxes (node a to node b): + at a, - at b."""

@@ -1,20 +1,30 @@
 """The discrete free energy of the mesoscopic model, written once (eq:thinfilm).
 
 F[h, xi, u] = F_cap + F_wet + F_el with
-  F_cap = int m(h' + xi') gamma_LV + m(xi') gamma_SL(lam) dx       (eq:fcapbis)
-  F_wet = int m(xi') f(h, lam) dx                                  (eq:fwet, eq:fhlambda)
-  F_el  = int kappa/2 [xi^2 + (u - u'_inf x)^2] dx                 (eq:winklerstretch)
-  lam   = m(xi') / (1 - u')                                        (eq:stretch)
-with m(z) = sqrt(1 + z^2) (full curvature) or m(z) = 1 + z^2/2 (long wave, app-longwave).
+  F_cap = int m(h' + xi') gamma_LV + m(xi') gamma_SL(lam) dA       (eq:fcapbis)
+  F_wet = int m(xi') f(h, lam) dA                                  (eq:fwet, eq:fhlambda)
+  F_el  = int kappa/2 [xi^2 + (u - u'_inf x)^2] dA                 (eq:winklerstretch)
+  lam   = m(xi') / (1 - u') times the geometry's out-of-plane stretch (eq:stretch)
+with m(z) = sqrt(1 + z^2) (full curvature) or m(z) = 1 + z^2/2 (long wave, app-longwave), and
+dA the geometry's measure on the current (Eulerian) position x: dx in the plane, where lam is
+the one stretch; 2 pi x dx around an axis, where lam is the area stretch J = lam_s lam_t of the
+meridional stretch lam_s (eq:stretch) and the hoop stretch lam_t = x / X, X = x - u (eq:defu1),
+the argument of gamma(J) and f(h, J) (issue 13, docs/meso.md "Axisymmetric drops").
 
-Discretisation: h, xi, u piecewise linear on a 1D mesh. Slopes and lam are constant per element;
-f is integrated with the trapezoidal rule inside each element and the Winkler term with nodal
-(lumped) quadrature, the same weights that define the liquid volume. The element density phi and
-the nodal density psi are sympy expressions built from softwet.physics (the surface energies,
-the wetting potential's ``density`` and the geometry's measure and stretch); their gradients,
+Discretisation: h, xi, u piecewise linear on a 1D mesh. Slopes and lam are constant per element
+(the hoop stretch at the element's midpoint, from the mean of its two nodal u: an element that
+ends on the axis has lam_t = 1 / (1 - u'), the regular limit); the element-constant densities
+are integrated exactly on the measure (``Geometry.element_measure``), f with the element's
+lumped weights (``Geometry.element_average``: the trapezoidal rule in the plane) and the Winkler
+term with nodal (lumped) quadrature: the same weights that define the liquid volume. The element
+density phi and the nodal density psi are sympy expressions built from softwet.physics (the
+surface energies, the wetting potential's ``density`` and the geometry's measure and stretch);
+their gradients,
 Hessians and parameter derivatives are generated symbolically, so the discrete equations are the
 exact derivatives of this one discrete energy (eq:varimeso-h .. eq:varimeso-u in the continuum).
 Degrees of freedom are interleaved per node, (h_i, xi_i, u_i), so the Hessian is banded (5, 5).
+The element's locals are (h', xi', u', h_a, h_b), and u_m = (u_a + u_b) / 2 where the density
+depends on it (the hoop stretch); its end positions (x_a, x_b) enter as data.
 """
 
 from __future__ import annotations
@@ -38,6 +48,8 @@ NFIELD = 3
 BANDS = (2 * NFIELD - 1, 2 * NFIELD - 1)  # lower and upper bandwidth of the Hessian
 
 _ELOC = sp.symbols("p q v hA hB", real=True)  # h', xi', u' and the two nodal h of an element
+_UMID = sp.Symbol("um", real=True)  # u at the element's midpoint (the hoop stretch)
+_XEL = sp.symbols("xa xb", real=True)  # the element's end positions (data, not unknowns)
 _NLOC = sp.symbols("xi u x", real=True)
 _PSYM = sp.symbols(PARAMS, real=True)
 
@@ -49,17 +61,21 @@ def _metric(z: Any, long_wave: bool) -> Any:
 def _densities(long_wave: bool, geom: Geometry, potential: str) -> tuple[dict, sp.Expr]:
     """Element density parts (per unit length) and the nodal Winkler density."""
     p, q, v, hA, hB = _ELOC
+    xa, xb = _XEL
     xi, u, x = _NLOC
     P = dict(zip(PARAMS, _PSYM, strict=True))
     mq = _metric(q, long_wave)
-    # eq:stretch (eq:stretch-approx in the long-wave version); the geometry's area stretch
-    lam = geom.area_stretch(mq / (1 - v), None, None, sp)
+    xm = (xa + xb) / 2
+    # eq:stretch (eq:stretch-approx in the long-wave version) times the geometry's out-of-plane
+    # stretch x / X at the midpoint, X = x - u (eq:defu1): the area stretch J (lam in the plane)
+    lam = geom.area_stretch(mq / (1 - v), xm - _UMID, xm, sp)
+    m = geom.element_measure(xa, xb, sp)  # 1 in the plane, pi (xa + xb) around an axis
     f = POTENTIALS[potential].density
-    fbar = (f(hA, lam, P, sp) + f(hB, lam, P, sp)) / 2
+    fbar = geom.element_average(f(hA, lam, P, sp), f(hB, lam, P, sp), xa, xb, sp)
     parts = {
-        "LV": P["gamma_LV"] * _metric(p + q, long_wave),  # eq:fcapbis
-        "SL": mq * surface.gamma(lam, P["gamma_SL0"], P["gamma_SL1"], sp),  # eq:fcapbis
-        "wet": mq * fbar,  # eq:fwet
+        "LV": m * P["gamma_LV"] * _metric(p + q, long_wave),  # eq:fcapbis
+        "SL": m * mq * surface.gamma(lam, P["gamma_SL0"], P["gamma_SL1"], sp),  # eq:fcapbis
+        "wet": mq * fbar,  # eq:fwet with eq:fhlambda
     }
     psi = P["kappa"] / 2 * (xi**2 + (u - P["du_inf"] * x) ** 2)  # eq:winklerstretch
     return parts, psi
@@ -67,7 +83,7 @@ def _densities(long_wave: bool, geom: Geometry, potential: str) -> tuple[dict, s
 
 def _vectorise(fun):
     def call(*args):
-        shape = np.broadcast(*args[:5]).shape
+        shape = np.broadcast(*args[:3]).shape
         # trial states of a line search may leave the domain (lam <= 0): NaNs are caught upstream
         with np.errstate(invalid="ignore", divide="ignore"):
             return [np.broadcast_to(np.asarray(r, dtype=float), shape) for r in fun(*args)]
@@ -78,15 +94,23 @@ def _vectorise(fun):
 def _generated(long_wave: bool, geom: Geometry = PLANE, potential: str = "vdw") -> dict:
     parts, psi = _densities(long_wave, geom, potential)
     phi = sum(parts.values())
-    grad = [sp.diff(phi, a) for a in _ELOC]
-    hess = [sp.diff(grad[i], _ELOC[j]) for i in range(5) for j in range(5)]
-    eargs = (*_ELOC, *_PSYM)
+    eloc = (*_ELOC, _UMID) if phi.has(_UMID) else _ELOC  # the midpoint u only where it enters
+    nl = len(eloc)
+    grad = [sp.diff(phi, a) for a in eloc]
+    hess = [sp.diff(grad[i], eloc[j]) for i in range(nl) for j in range(nl)]
+    eargs = (*eloc, *_XEL, *_PSYM)
     nargs = (*_NLOC, *_PSYM)
     lamb = dict(modules="numpy", cse=True)
+    positional = phi.has(*_XEL)
     out = {
+        "nloc": nl,
         "parts": {k: _vectorise(sp.lambdify(eargs, [e], **lamb)) for k, e in parts.items()},
         "grad_hess": _vectorise(sp.lambdify(eargs, grad + hess, **lamb)),
         "grad": _vectorise(sp.lambdify(eargs, grad, **lamb)),
+        # x_a d/dx_a + x_b d/dx_b of the gradient: its change under a dilation of the mesh
+        "grad_x": _vectorise(sp.lambdify(eargs, [sum(c * sp.diff(gi, c) for c in _XEL)
+                                                 for gi in grad], **lamb))
+        if positional else None,
         "psi": _vectorise(sp.lambdify(nargs, [psi], **lamb)),
         "psi_grad": _vectorise(sp.lambdify(nargs, [sp.diff(psi, a) for a in _NLOC[:2]], **lamb)),
         "psi_hess": _vectorise(sp.lambdify(
@@ -106,6 +130,21 @@ def lam_of(xi_slope: Any, u_slope: Any, long_wave: bool) -> Any:
     """Stretch of eq:stretch (or eq:stretch-approx), numerically, for diagnostics."""
     mq = 1 + xi_slope**2 / 2 if long_wave else np.sqrt(1 + xi_slope**2)
     return mq / (1 - u_slope)
+
+
+def area_stretch_of(x: np.ndarray, xi: np.ndarray, u: np.ndarray, long_wave: bool,
+                    geom: Geometry) -> np.ndarray:
+    """The surface energies' argument per element, numerically, for diagnostics: the
+    geometry's area stretch of lam (eq:stretch) at the element's midpoint, as in the energy
+    (lam in the plane; lam x / X, X = x - u (eq:defu1), around an axis, and lam^2 on an element
+    centred on the axis, the regular limit x / X -> 1 / (1 - u'))."""
+    dx = np.diff(x)
+    v = np.diff(u) / dx
+    lam = lam_of(np.diff(xi) / dx, v, long_wave)
+    xm, um = (x[1:] + x[:-1]) / 2, (u[1:] + u[:-1]) / 2
+    on_axis = xm == 0
+    return geom.area_stretch(lam, np.where(on_axis, 1.0, xm - um),
+                             np.where(on_axis, 1 / (1 - v), xm), np)
 
 
 @dataclass(frozen=True)
@@ -140,33 +179,45 @@ class MesoEnergy:
         return self.geometry.nodal_weights(self.x)
 
     def _locals(self, y: np.ndarray) -> tuple:
+        """The element locals (h', xi', u', h_a, h_b[, u_m]) and end positions (x_a, x_b), the
+        arguments of the generated element functions, and the nodal fields."""
         z = y.reshape(-1, NFIELD)
         dx = self.dx
         d = np.diff(z, axis=0) / dx[:, None]
-        return (d[:, 0], d[:, 1], d[:, 2], z[:-1, 0], z[1:, 0]), z
+        loc = (d[:, 0], d[:, 1], d[:, 2], z[:-1, 0], z[1:, 0])
+        if self.gen["nloc"] > 5:
+            loc += ((z[:-1, 2] + z[1:, 2]) / 2,)
+        return (*loc, self.x[:-1], self.x[1:]), z
 
-    # The element's locals are (p, q, v, hA, hB) = B (h, xi, u at its nodes a, b): the slopes
-    # (z_b - z_a) / dx and the two nodal h. B is applied by its structure (a difference and a
-    # selection) on one contiguous array per entry: as (ne, 5, 6) batched matrix products or on
-    # (ne, 6, 6) blocks it cost several times the generated derivatives themselves.
+    # The element's locals are (p, q, v, hA, hB[, um]) = B (h, xi, u at its nodes a, b): the
+    # slopes (z_b - z_a) / dx, the two nodal h and (where the hoop stretch needs it) the mean of
+    # the two nodal u. B is applied by its structure (a difference and a selection) on one
+    # contiguous array per entry: as (ne, 5, 6) batched matrix products or on (ne, 6, 6) blocks
+    # it cost several times the generated derivatives themselves.
     def _pull_back(self, g: list) -> np.ndarray:
-        """dx B^T g for the 5 element arrays g on the locals: (6, ne) on the element dofs
-        (h, xi, u of node a, then of node b)."""
+        """dx B^T g for the 5 (or 6) element arrays g on the locals: (6, ne) on the element
+        dofs (h, xi, u of node a, then of node b)."""
         el = np.empty((2 * NFIELD, self.n - 1))
         for k in range(NFIELD):
             el[k] = -g[k]
             el[NFIELD + k] = g[k]
         el[0] += self.dx * g[3]
         el[NFIELD] += self.dx * g[4]
+        if len(g) > 5:  # u_m = (u_a + u_b) / 2
+            half = self.dx * g[5] / 2
+            el[2] += half
+            el[NFIELD + 2] += half
         return el
 
     def _pull_back2(self, he: list) -> np.ndarray:
-        """dx B^T he B for the 25 element arrays he (row-major 5 x 5) on the locals: (6, 6, ne)."""
+        """dx B^T he B for the nl^2 element arrays he (row-major nl x nl, nl = 5 or 6) on the
+        locals: (6, 6, ne)."""
         dx = self.dx
+        nl = 6 if len(he) > 25 else 5
         K = np.empty((2 * NFIELD, 2 * NFIELD, self.n - 1))
         for k in range(NFIELD):  # slope x slope: d(slope)/dz_b = -d(slope)/dz_a = 1/dx
             for m in range(NFIELD):
-                s = he[5 * k + m] / dx
+                s = he[nl * k + m] / dx
                 K[k, m] = s
                 K[NFIELD + k, NFIELD + m] = s
                 K[k, NFIELD + m] = -s
@@ -175,11 +226,22 @@ class MesoEnergy:
         for a, sa, _ in ends:  # slope x nodal h, and its transpose
             for b, _, hb in ends:
                 for k in range(NFIELD):
-                    K[a + k, b] += sa * he[5 * k + hb]
-                    K[b, a + k] += sa * he[5 * hb + k]
+                    K[a + k, b] += sa * he[nl * k + hb]
+                    K[b, a + k] += sa * he[nl * hb + k]
         for a, _, ha in ends:  # nodal h x nodal h
             for b, _, hb in ends:
-                K[a, b] += dx * he[5 * ha + hb]
+                K[a, b] += dx * he[nl * ha + hb]
+        if nl > 5:  # u_m = (u_a + u_b) / 2 against the other locals and itself
+            um = (2, NFIELD + 2)
+            others = [(a + k, sa, k) for a, sa, _ in ends for k in range(NFIELD)]
+            others += [(a, dx, h) for a, _, h in ends]  # (dof, dx B there, local)
+            for i, c, k in others:
+                for j in um:
+                    K[i, j] += c * he[nl * k + 5] / 2
+                    K[j, i] += c * he[nl * 5 + k] / 2
+            for i in um:
+                for j in um:
+                    K[i, j] += dx * he[nl * 5 + 5] / 4
         return K
 
     def parts(self, y: np.ndarray, par: dict) -> dict[str, float]:
@@ -219,8 +281,9 @@ class MesoEnergy:
         loc, z = self._locals(y)
         pv = [par[k] for k in PARAMS]
         res = gen["grad_hess"](*loc, *pv)
-        G = self._assemble_grad(res[:5], z, gen["psi_grad"](z[:, 1], z[:, 2], self.x, *pv))
-        Ke = self._pull_back2(res[5:])
+        nl = gen["nloc"]
+        G = self._assemble_grad(res[:nl], z, gen["psi_grad"](z[:, 1], z[:, 2], self.x, *pv))
+        Ke = self._pull_back2(res[nl:])
         hp = gen["psi_hess"](z[:, 1], z[:, 2], self.x, *pv)
         return G, Ke, [self.weights * h for h in hp]
 
@@ -242,29 +305,35 @@ class MesoEnergy:
     def dgradient_dilation(self, y: np.ndarray, par: dict) -> np.ndarray:
         """d/de of the gradient when the mesh is dilated, x -> (1 + e) x, at e = 0.
 
-        Element part: E_e = dx phi(loc) with slopes ~ 1/dx, so d/de [dx B^T grad phi] =
-        dx B_v^T grad phi + dx B^T H_phi dloc/de, dloc/de = (-p, -q, -v, 0, 0); nodal part:
-        d/de [w grad psi(x)] = w grad psi + w x d(grad psi)/dx.
+        Element part: E_e = dx phi(loc, x_a, x_b) with slopes ~ 1/dx, so d/de [dx B^T grad phi]
+        = dx B_v^T grad phi + dx B^T (H_phi dloc/de + (x_a d/dx_a + x_b d/dx_b) grad phi),
+        dloc/de = (-p, -q, -v, 0, 0[, 0]) (the last term where the density depends on the
+        position: around an axis); nodal part, with weights of degree d = geometry.dimension:
+        d/de [w grad psi(x)] = d w grad psi + w x d(grad psi)/dx.
         """
         gen = self.gen
         loc, z = self._locals(y)
         pv = [par[k] for k in PARAMS]
         res = gen["grad_hess"](*loc, *pv)
-        ge, he = res[:5], res[5:]
+        nl = gen["nloc"]
+        ge, he = res[:nl], res[nl:]
         zero = np.zeros_like(loc[0])
-        # dx B_v^T ge: the nodal-h rows of B only (the slope rows scale with 1/dx)
-        gv = [zero, zero, zero, ge[3], ge[4]]
-        hd = [-(he[5 * i] * loc[0] + he[5 * i + 1] * loc[1] + he[5 * i + 2] * loc[2])
-              for i in range(5)]  # H_phi dloc/de
+        # dx B_v^T ge: the nodal rows of B only, h and u_m (the slope rows scale with 1/dx)
+        gv = [zero, zero, zero, *ge[3:]]
+        hd = [-(he[nl * i] * loc[0] + he[nl * i + 1] * loc[1] + he[nl * i + 2] * loc[2])
+              for i in range(nl)]  # H_phi dloc/de
+        if gen["grad_x"] is not None:
+            hd = [a + b for a, b in zip(hd, gen["grad_x"](*loc, *pv), strict=True)]
         el = self._pull_back(gv) + self._pull_back(hd)
         G = np.zeros((self.n, NFIELD))
         G[:-1] += el[:NFIELD].T
         G[1:] += el[NFIELD:].T
         w = self.weights
+        d = self.geometry.dimension
         gp = gen["psi_grad"](z[:, 1], z[:, 2], self.x, *pv)
         gx = gen["psi_grad_x"](z[:, 1], z[:, 2], self.x, *pv)
-        G[:, 1] += w * (gp[0] + self.x * gx[0])
-        G[:, 2] += w * (gp[1] + self.x * gx[1])
+        G[:, 1] += w * (d * gp[0] + self.x * gx[0])
+        G[:, 2] += w * (d * gp[1] + self.x * gx[1])
         return G.ravel()
 
     def dgradient(self, y: np.ndarray, par: dict, name: str) -> np.ndarray:

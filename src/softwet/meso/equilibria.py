@@ -19,7 +19,7 @@ import xarray as xr
 
 from softwet.analysis.contact_angle import liquid_angle
 from softwet.errors import ConvergenceError, InadmissibleError
-from softwet.meso.energy import NFIELD, lam_of
+from softwet.meso.energy import NFIELD, area_stretch_of, lam_of
 from softwet.meso.mesh import MeshOptions, curvature_spacing, graded_mesh, zone_slope
 from softwet.meso.options import NEWTON
 from softwet.meso.params import MesoParams
@@ -268,21 +268,28 @@ class MesoEquilibrium:
 
     @property
     def lam(self) -> np.ndarray:
+        """Surface stretch (eq:stretch; around an axis the meridional one, lam_s) per element."""
         dx = np.diff(self.x)
         return lam_of(np.diff(self.xi) / dx, np.diff(self.u) / dx, self.params.long_wave)
+
+    @property
+    def J(self) -> np.ndarray:
+        """Area stretch per element, the argument of gamma and f: lam in the plane, lam_s x / X
+        around an axis (the energy's, softwet.meso.energy.area_stretch_of)."""
+        return area_stretch_of(self.x, self.xi, self.u, self.params.long_wave, self.params.geom)
 
     def _h_mid(self) -> np.ndarray:
         return (self.h[1:] + self.h[:-1]) / 2
 
     @property
     def mu(self) -> np.ndarray:
-        """Mesoscopic surface-chemical potential (eq:meso-mu) per element."""
-        return self.params.wetting.mu(self._h_mid(), self.lam)
+        """Mesoscopic surface-chemical potential (eq:meso-mu, at J) per element."""
+        return self.params.wetting.mu(self._h_mid(), self.J)
 
     @property
     def Upsilon(self) -> np.ndarray:
-        """Mesoscopic surface tension (eq:meso-upsilon) per element."""
-        return self.params.wetting.Upsilon(self._h_mid(), self.lam)
+        """Mesoscopic surface tension (eq:meso-upsilon, at J) per element."""
+        return self.params.wetting.Upsilon(self._h_mid(), self.J)
 
     @property
     def u_rel(self) -> np.ndarray:
@@ -300,7 +307,9 @@ class MesoEquilibrium:
         node = {"h": "film height", "xi": "vertical substrate displacement",
                 "u": "horizontal substrate displacement",
                 "u_rel": "u - (lam_inf - 1) X, X = x - u"}
-        element = {"lam": "surface stretch", "mu": "surface-chemical potential (eq:meso-mu)",
+        element = {"lam": "surface stretch (meridional around an axis)",
+                   "J": "area stretch (the argument of gamma and f)",
+                   "mu": "surface-chemical potential (eq:meso-mu)",
                    "Upsilon": "mesoscopic surface tension (eq:meso-upsilon)"}
         data = {k: ("x", getattr(self, k), {"long_name": v}) for k, v in node.items()}
         data |= {k: ("x_mid", getattr(self, k), {"long_name": v}) for k, v in element.items()}
@@ -331,27 +340,33 @@ def contact_values(params: MesoParams, x: np.ndarray, xi: np.ndarray, u: np.ndar
 
     The contact-line region has a width of a few h_a; the one-sided values are quadratic fits on
     [delta, 4 delta] from the tip on each side, extrapolated to the tip (as theta_L is the
-    extrapolation of the cap's arc), so that they are the macroscopic one-sided limits.
+    extrapolation of the cap's arc), so that they are the macroscopic one-sided limits. lam_SL,
+    lam_SV are the stretches of eq:stretch (meridional around an axis); mu, Upsilon and
+    Neumann's balance are taken at the area stretch J (lam in the plane; around an axis lam_s
+    times the hoop stretch, which is continuous: docs/meso.md, "Axisymmetric drops").
     """
     s = params.surface
     dx = np.diff(x)
     xm = (x[1:] + x[:-1]) / 2
     lam = lam_of(np.diff(xi) / dx, np.diff(u) / dx, params.long_wave)
+    J = area_stretch_of(x, xi, u, params.long_wave, params.geom)
     xt = angle["x_tip_right"]
     slope = np.diff(xi) / dx
     lam_SL = _one_sided(xm, lam, xt, -4 * delta, -delta)
     lam_SV = _one_sided(xm, lam, xt, delta, 4 * delta)
+    J_SL = _one_sided(xm, J, xt, -4 * delta, -delta)
+    J_SV = _one_sided(xm, J, xt, delta, 4 * delta)
     slope_SL = _one_sided(xm, slope, xt, -4 * delta, -delta)
     slope_SV = _one_sided(xm, slope, xt, delta, 4 * delta)
     d_SL, d_SV = np.array([1.0, slope_SL]), np.array([1.0, slope_SV])
     theta = math.radians(angle["theta_L_deg"])
     return {"lam_SL": lam_SL, "lam_SV": lam_SV,
-            "mu_SL": float(s.mu_SL(lam_SL)), "mu_SV": float(s.mu_SV(lam_SV)),
-            "Upsilon_SL": float(s.Upsilon_SL(lam_SL)), "Upsilon_SV": float(s.Upsilon_SV(lam_SV)),
+            "mu_SL": float(s.mu_SL(J_SL)), "mu_SV": float(s.mu_SV(J_SV)),  # eq:mueq
+            "Upsilon_SL": float(s.Upsilon_SL(J_SL)), "Upsilon_SV": float(s.Upsilon_SV(J_SV)),
             "phi_SL_deg": math.degrees(math.atan(slope_SL)),
             "phi_SV_deg": math.degrees(math.atan(slope_SV)),
-            "theta_neumann_deg": s.theta_neumann(lam_SL, lam_SV, slope_SV, slope_SL),
-            "neumann_residual": s.neumann_residual(theta, lam_SL, lam_SV,
+            "theta_neumann_deg": s.theta_neumann(J_SL, J_SV, slope_SV, slope_SL),
+            "neumann_residual": s.neumann_residual(theta, J_SL, J_SV,
                                                    d_SL / np.linalg.norm(d_SL),
                                                    d_SV / np.linalg.norm(d_SV)),
             "lam_min": float(lam.min()), "lam_max": float(lam.max())}
@@ -378,17 +393,22 @@ def result_from_state(state: State, mesh: MeshOptions) -> MesoEquilibrium:
     lam_inf = p.surface.lam_inf
     u_cl = float(np.interp(x_cl, x, u - (lam_inf - 1.0) * (x - u)))
     contact = contact_values(p, x, xi, u, angle, CONTACT_DELTA * p.h_a)
-    lam = lam_of(np.diff(xi) / np.diff(x), np.diff(u) / np.diff(x), p.long_wave)
-    check_admissible(p.surface, angle["theta_L_deg"], lam, f"ell_ec = {p.ell_ec:.4g}",
+    J = area_stretch_of(x, xi, u, p.long_wave, p.geom)  # lam in the plane
+    check_admissible(p.surface, angle["theta_L_deg"], J, f"ell_ec = {p.ell_ec:.4g}",
                      state.stats.residuals)
+    # the disc weights on 2 pi r dr around an axis (the trapezoid on the whole plane domain)
+    w = m * E.weights if not p.geom.mirrored else None
+    hx = y[0::NFIELD] - p.h_a
     scalars = {"theta_L_deg": angle["theta_L_deg"], "theta_Y_inf_deg": p.theta_Y_inf_deg,
                "theta_neumann_deg": contact.pop("theta_neumann_deg"), "r": r,
                "ell_ec": p.ell_ec, "ell_ec_over_r": p.ell_ec / r,
                "ridge_height": angle["ridge_height"], **contact, "u_cl": u_cl,
                "energy": sum(parts.values()) - e_flat,
-               "volume": float(np.trapezoid(h - p.h_a, x)), "pressure": float(z[pr.N]),
+               "volume": float(np.trapezoid(h - p.h_a, x) if w is None else np.sum(w * hx)),
+               "pressure": float(z[pr.N]),
                "converged": state.stats.converged, "admissible": True,
-               "xi_integral": float(np.trapezoid(xi, x)),
+               "xi_integral": float(np.trapezoid(xi, x) if w is None
+                                    else np.sum(w * y[1::NFIELD])),
                "theta_max_slope_deg": angle["theta_max_slope_deg"], "nodes": int(x.size),
                **{f"energy_{k}": v for k, v in parts.items()}}
     return MesoEquilibrium(params=p, x=x, h=h, xi=xi, u=u, scalars=scalars, angle=angle,

@@ -46,7 +46,8 @@ def cap(params: MesoParams, initial_angle: float | None = None, mesh: MeshOption
 
     The fine mesh window covers the contact line's travel from the initial half-width to the one
     at Young's angle theta_Y(lam_inf), plus CAP_MARGIN h_a. The cap radius is adjusted so that
-    the discrete volume is exact.
+    the discrete volume is exact. Around an axis the nodes are the radii [0, L] (the axis is
+    regular: no mirror image), and the cap a spherical one.
     """
     th_deg = default_angle(params) if initial_angle is None else initial_angle
     if not 0 < th_deg < 90:
@@ -57,7 +58,7 @@ def cap(params: MesoParams, initial_angle: float | None = None, mesh: MeshOption
     rY = geom.cap_half_width(V, math.radians(params.theta_Y_inf_deg))
     half = abs(rY - r0) / 2 + CAP_MARGIN * h_a
     opts = replace(mesh, window=max(mesh.window, half / h_a))
-    x, _ = graded_mesh((r0 + rY) / 2, h_a, params.ell_ec, opts, full=True,
+    x, _ = graded_mesh((r0 + rY) / 2, h_a, params.ell_ec, opts, full=geom.mirrored,
                        L=mesh.domain_length(max(r0, rY), params.ell_ec))
     x, period = _periodic(x, periodic)
     w = geom.nodal_weights(x if period is None else np.append(x, x[0] + period))
@@ -70,11 +71,11 @@ def cap(params: MesoParams, initial_angle: float | None = None, mesh: MeshOption
         return h_a + (H_PIN - 1) * s * np.logaddexp(0.0, c / s)
 
     r = r0
-    for _ in range(30):  # volume ~ r^2
+    for _ in range(30):  # volume ~ r^(d + 1), d = geom.dimension
         v = float(np.dot(w, profile(r) - h_a))
         if abs(v / V - 1) < 1e-14:
             break
-        r *= math.sqrt(V / v)
+        r *= (V / v) ** (1 / (geom.dimension + 1))
     du = params.surface.du_inf
     return x, profile(r), np.zeros_like(x), du * x, period
 
@@ -82,7 +83,7 @@ def cap(params: MesoParams, initial_angle: float | None = None, mesh: MeshOption
 def d2f_dh2(params: MesoParams, h: float) -> float:
     """d2f/dh2 of the wetting potential at the prestretch (negative: spinodal; for eq:fhlambda
     at h > 2^(1/3) h_a), from its one symbolic expression (softwet.physics.wetting)."""
-    return float(params.wetting.d2f_dh2(h, params.surface.lam_inf))
+    return float(params.wetting.d2f_dh2(h, params.J_inf))
 
 
 def spinodal_wavelength(params: MesoParams, h0: float) -> float:
@@ -144,23 +145,29 @@ def substrate(params: MesoParams, mesh: MeshOptions = MESH,
     """No drop (h = h_a) on a substrate with a Gaussian bump xi = 0.01 exp(-x^2 / (2 0.3^2)).
 
     Its integral relaxes as exp(-kappa t / zeta) (sec:mesomodel-summ). Uniform mesh on
-    [-L, L], L = mesh.domain_length(1, ell_ec), spacing min(0.3, ell_ec) / 10 (at least
-    mesh.dx_cl h_a).
+    [-L, L] ([0, L] around an axis), L = mesh.domain_length(1, ell_ec), spacing
+    min(0.3, ell_ec) / 10 (at least mesh.dx_cl h_a).
     """
     amp, width = SUBSTRATE_BUMP
     L = mesh.domain_length(1.0, params.ell_ec)
     dx = max(min(width, params.ell_ec) / 10, mesh.dx_cl * params.h_a)
-    n = int(math.ceil(2 * L / dx))
-    x, period = _periodic(np.linspace(-L, L, n + 1), periodic)
+    x0 = -L if params.geom.mirrored else 0.0
+    n = int(math.ceil((L - x0) / dx))
+    x, period = _periodic(np.linspace(x0, L, n + 1), periodic)
     xi = amp * np.exp(-(x**2) / (2 * width**2))
     return x, np.full_like(x, params.h_a), xi, params.surface.du_inf * x, period
 
 
 def initial_condition(params: MesoParams, ic: InitialCondition,
                       mesh: MeshOptions = MESH) -> tuple[Initial, dict[str, Any]]:
-    """The initial state and the settings that define it (defaults resolved)."""
+    """The initial state and the settings that define it (defaults resolved). Around an axis
+    the domain is the disc r in [0, L]: a periodic one is refused (a film defaults to open)."""
     initial = ic.initial
-    periodic = (initial == "film") if ic.periodic is None else ic.periodic
+    mirrored = params.geom.mirrored
+    if ic.periodic and not mirrored:
+        raise ParameterError("periodic", True, f"False for the geometry {params.geometry!r}",
+                             "its domain r in [0, L] is bounded by the axis")
+    periodic = (initial == "film" and mirrored) if ic.periodic is None else ic.periodic
     meshs = {f"mesh_{k}": v for k, v in asdict(mesh).items()}
     if initial == "cap":
         params.check_drop()
@@ -192,10 +199,13 @@ def rigid_drop(params: MesoParams, x: np.ndarray, r_pin: float, theta: float
     = f(h) - f(h_a) - P (h - h_a) in the long-wave form), which gives h' as a function of h. The
     core of the drop, where f is negligible, is the circular cap of angle theta (rad) with
     P = gamma_LV sin(theta) / r; the contact region, from 30 h_a down to the film, is integrated
-    from h'(h); the profile is placed so that h = H_PIN h_a at |x| = r_pin.
+    from h'(h); the profile is placed so that h = H_PIN h_a at |x| = r_pin. Around an axis the
+    core is the spherical cap, P = 2 gamma_LV sin(theta) / r, and the contact region takes the
+    plane integral with the meridional part P / 2 of the pressure (the hoop curvature, ~ sin
+    theta / r across the thin contact region, balances the rest): no exact first integral there.
     """
     s, h_a = params.surface, params.h_a
-    gLV, lam = s.gamma_LV, s.lam_inf
+    gLV, lam = s.gamma_LV, params.J_inf  # the argument of f far away (eq:fhlambda)
     wet = params.wetting
     f_a = float(wet(h_a, lam))
     hc = H_CORE * h_a
@@ -216,7 +226,7 @@ def rigid_drop(params: MesoParams, x: np.ndarray, r_pin: float, theta: float
     for _ in range(3):  # place h = H_PIN h_a at r_pin
         P = (curvatures * gLV * edge / r if params.long_wave
              else geom.laplace_pressure(gLV, r, theta))
-        rest = f_a - wet(hh, lam) + P * (hh - h_a)
+        rest = f_a - wet(hh, lam) + P / curvatures * (hh - h_a)
         slope = (np.sqrt(np.maximum(-2 * rest / gLV, 0.0)) if params.long_wave else
                  np.sqrt(np.maximum(1 / np.minimum(1 + rest / gLV, 1.0) ** 2 - 1, 0.0)))
         slope = np.maximum(slope, 1e-12)

@@ -48,8 +48,8 @@ def energy_parameters(p: Mapping[str, Any]) -> dict[str, Any]:
             "du_inf": 1 - 1 / p["lam_inf"]}  # eq:winklerstretch, lam_inf = 1 / (1 - u'_inf)
 
 
-#: the geometries the mesoscopic energy supports so far (GEOMETRIES has more)
-MESO_GEOMETRIES = ("plane",)
+#: the geometries the mesoscopic energy supports (all of GEOMETRIES; issue 13)
+MESO_GEOMETRIES = ("plane", "axisymmetric")
 
 @dataclass(frozen=True)
 class ContinuationParameter:
@@ -132,10 +132,13 @@ class MesoParams:
         check(self)
         if self.geometry not in MESO_GEOMETRIES:
             raise ParameterError("geometry", self.geometry, " or ".join(MESO_GEOMETRIES) +
-                                 " in the mesoscopic model", "the axisymmetric thin-film "
-                                 "equations are not implemented yet (the neo-Hookean model, "
-                                 "softwet macro, has them)")
-        theta = self.surface.theta_Y_inf_deg
+                                 " in the mesoscopic model")
+        if self.full_domain and not self.geom.mirrored:
+            raise ParameterError("full_domain", True, f"False for the geometry {self.geometry!r}",
+                                 "its domain r in [0, L] is bounded by the axis, where u = 0")
+        if not self.geom.mirrored:  # the argument of gamma and f far away: lam_inf^2 (eq:rheology)
+            self.surface.check_stretch(self.J_inf, "lam_inf^2 (the area prestretch)")
+        theta = self.theta_Y_inf_deg
         if not THETA_MIN - 1e-9 <= theta <= THETA_MAX + 1e-9:
             given = self.surface.theta_Y0
             raise ParameterError("theta_Y0", given if given is not None else
@@ -147,7 +150,7 @@ class MesoParams:
                                     "a flatter drop is thinner than its adsorption layer can "
                                     "resolve"))
         s = self.surface
-        tension = float(s.Upsilon_SV(s.lam_inf)) - s.gamma_LV  # eq:meso-upsilon at h = h_a
+        tension = float(s.Upsilon_SV(self.J_inf)) - s.gamma_LV  # eq:meso-upsilon at h = h_a
         if tension < -WRINKLE_TOL * s.gamma_LV:
             raise ParameterError(
                 "theta_Y0", s.theta_Y0_deg, "a Young angle with Upsilon_SV - gamma_LV >= 0 "
@@ -193,9 +196,16 @@ class MesoParams:
         return self.geom.cap_volume(1.0, math.radians(self.surface.theta_Y0_deg))
 
     @property
+    def J_inf(self) -> float:
+        """Area stretch of the prestretched substrate, the argument of gamma and f far from the
+        drop: lam_inf in the plane, lam_inf^2 around an axis (equibiaxial prestretch)."""
+        return self.geom.prestretch(self.surface.lam_inf)[0]
+
+    @property
     def theta_Y_inf_deg(self) -> float:
-        """Young's angle (deg) at the prestretch: the rigid-limit liquid angle."""
-        return self.surface.theta_Y_inf_deg
+        """Young's angle (deg) at the prestretch, theta_Y(J_inf) (eq:Young): the rigid-limit
+        liquid angle."""
+        return float(self.surface.theta_Y(self.J_inf))
 
     def physical(self) -> dict[str, float]:
         """The values of PHYSICAL."""

@@ -10,7 +10,11 @@ contact line to the node X_pin of the reference mesh, in the middle of its fine 
 contact line moves, the mesh stretches with it instead of the profile sliding through the mesh,
 which keeps Newton's method in its quadratic regime (a thin-film contact line is a steep front).
 Dirichlet rows u = u'_inf x at the domain ends (u = 0 on the symmetry axis) replace their
-equations. On the half domain [0, L] the energy and volume are those of half the drop.
+equations. On the half domain [0, L] the energy and volume are those of half the drop; around an
+axis (Axisymmetric) [0, L] is the radius and they are those of the whole drop, with the weights
+on 2 pi r dr, so that V and the weights scale as a^2 under the dilation (a^d, d =
+``Geometry.dimension``). The axis is regular: u = 0 there, and h' = xi' = 0 are natural (the
+measure vanishes on it).
 """
 
 from __future__ import annotations
@@ -47,13 +51,17 @@ class MesoProblem:
     # -- bookkeeping ----------------------------------------------------------------------------
     @property
     def volume_target(self) -> float:
-        v = self.params.volume_value
-        return v / 2 if self.symmetric else v
+        return self.params.volume_value / self.multiplicity
 
     @property
     def multiplicity(self) -> int:
-        """Factor from the computed domain to the whole drop."""
-        return 2 if self.symmetric else 1
+        """Factor from the computed domain to the whole drop (2 on a mirrored half domain)."""
+        return 2 if self.symmetric and self.params.geom.mirrored else 1
+
+    @property
+    def dimension(self) -> int:
+        """The weights scale as a^dimension under the dilation (Geometry.dimension)."""
+        return self.params.geom.dimension
 
     def x_of(self, z: np.ndarray) -> np.ndarray:
         return z[-1] * self.X
@@ -103,11 +111,12 @@ class MesoProblem:
     def _constraints(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Constraint gradients (rows, on y), values minus targets, and derivatives in a."""
         a = z[-1]
+        d = self.dimension
         hx = self.fields(z)[:, 0] - self.params.h_a
         rows = np.zeros((self.k, self.N))
-        rows[0, 0::NFIELD] = a * self.W
-        vals = [a * np.dot(self.W, hx) - self.volume_target]
-        da = [np.dot(self.W, hx)]
+        rows[0, 0::NFIELD] = a**d * self.W
+        vals = [a**d * np.dot(self.W, hx) - self.volume_target]
+        da = [d * a ** (d - 1) * np.dot(self.W, hx)]
         if not self.symmetric:
             WX = self.W * self.X
             rows[1, 0::NFIELD] = a**2 * WX
@@ -130,8 +139,8 @@ class MesoProblem:
         B = np.zeros((self.N, self.k))
         B[:, :m] = -rows[:m].T
         col_a = E.dgradient_dilation(y, self.par) / a
-        # multiplier terms: rows scale with a (volume) and a^2 (centre)
-        col_a -= rows[0] / a * mult[0]
+        # multiplier terms: rows scale with a^d (volume) and a^2 (centre)
+        col_a -= self.dimension * rows[0] / a * mult[0]
         if m > 1:
             col_a -= 2 * rows[1] / a * mult[1]
         B[:, -1] = col_a
@@ -154,7 +163,7 @@ class MesoProblem:
     def scale(self, z: np.ndarray) -> np.ndarray:
         """Residual scaling: pointwise variations dF/dy_i / w_i in units of gamma_LV, Dirichlet
         rows as they are, constraints relative to the volume and h_a."""
-        w3 = np.repeat(z[-1] * self.W, NFIELD) * self.params.surface.gamma_LV
+        w3 = np.repeat(z[-1] ** self.dimension * self.W, NFIELD) * self.params.surface.gamma_LV
         s = np.where(self.free, 1 / w3, 1.0)
         c = np.full(self.k, 1 / self.params.volume_value)
         c[-1] = 1 / self.params.h_a

@@ -14,7 +14,13 @@ A geometry is one object. Each model's energy consumes it and nothing else geome
   substrate from its in-plane part F (the neo-Hookean energy, eq:Echi): tr F F^T - 2 and det F
   in plane strain;
 * ``nodal_weights(x)``: lumped quadrature weights of piecewise-linear fields on nodes x
-  (liquid volume, Winkler energy, mass matrix of the dynamics);
+  (liquid volume, Winkler energy, mass matrix of the dynamics), homogeneous of degree
+  ``dimension`` in x (1 in the plane, 2 around an axis: a dilated mesh scales them so);
+* the elements of a 1D mesh (the meso energy and its thin-film flux): ``element_measure(xa,
+  xb, xp)``, the mean of the measure over the element [xa, xb], and ``element_average(fa, fb,
+  xa, xb, xp)``, the quadrature per unit length of a field linear on it with end values fa, fb,
+  the element's share of ``nodal_weights`` (so that the wetting energy and the liquid volume
+  are summed by the same weights);
 * the drop's cap: ``cap_volume``, ``cap_surface``, ``cap_half_width``, ``cap_height`` and the
   Laplace pressure ``laplace_pressure`` of a circular cap (plane) meeting the base at angle theta;
 * the substrate: ``prestretch(lam)``, the area stretch and the thickness stretch of the
@@ -43,8 +49,19 @@ class Geometry:
 
     name: ClassVar[str] = ""
     mirrored: ClassVar[bool] = True
+    #: nodal_weights((1 + e) x) = (1 + e)^dimension nodal_weights(x)
+    dimension: ClassVar[int] = 1
 
     def measure(self, s: Any, xp: Any = np) -> Any:
+        raise NotImplementedError
+
+    def element_measure(self, xa: Any, xb: Any, xp: Any = np) -> Any:
+        """Mean of the measure over the element [xa, xb]."""
+        raise NotImplementedError
+
+    def element_average(self, fa: Any, fb: Any, xa: Any, xb: Any, xp: Any = np) -> Any:
+        """Lumped quadrature per unit length of the field linear on [xa, xb] with end values fa,
+        fb: dx times this, summed over the elements, is sum(nodal_weights(x) * f)."""
         raise NotImplementedError
 
     def prestretch(self, lam: float) -> tuple[float, float]:
@@ -103,6 +120,13 @@ class Plane(Geometry):
     def measure(self, s: Any, xp: Any = np) -> Any:
         return 1
 
+    def element_measure(self, xa: Any, xb: Any, xp: Any = np) -> Any:
+        return 1
+
+    def element_average(self, fa: Any, fb: Any, xa: Any, xb: Any, xp: Any = np) -> Any:
+        """The trapezoidal rule (fa + fb) / 2."""
+        return (fa + fb) / 2
+
     def prestretch(self, lam: float) -> tuple[float, float]:
         """Uniaxial in plane strain: area stretch lam, thickness 1 / lam (incompressible)."""
         return lam, 1 / lam
@@ -147,16 +171,25 @@ class Plane(Geometry):
 
 class Axisymmetric(Geometry):
     """A round drop on a substrate symmetric about the axis s = 0 (issue 13): s is the radius.
-    The neo-Hookean model supports it; the mesoscopic one refuses it (meso/params.py) until
-    its radial thin-film equations exist.
+    Both models support it (docs/macro.md and docs/meso.md, "Axisymmetric drops").
     """
 
     name: ClassVar[str] = "axisymmetric"
     mirrored: ClassVar[bool] = False
+    dimension: ClassVar[int] = 2
 
     def measure(self, s: Any, xp: Any = np) -> Any:
         """2 pi s: the circumference of the circle of radius s."""
         return 2 * math.pi * s
+
+    def element_measure(self, xa: Any, xb: Any, xp: Any = np) -> Any:
+        """pi (xa + xb): the integral of 2 pi s over [xa, xb] divided by its length."""
+        return math.pi * (xa + xb)
+
+    def element_average(self, fa: Any, fb: Any, xa: Any, xb: Any, xp: Any = np) -> Any:
+        """Exact hat-function weights on 2 pi s ds: 2 pi [(2 xa + xb) fa + (xa + 2 xb) fb] / 6
+        (the element's share of nodal_weights)."""
+        return math.pi * ((2 * xa + xb) * fa + (xa + 2 * xb) * fb) / 3
 
     def prestretch(self, lam: float) -> tuple[float, float]:
         """Equibiaxial (lam in every direction of the surface; a uniaxial stretch would break
