@@ -1,17 +1,35 @@
 """Adaptive variable-step BDF2 for implicit systems F(y, y') = 0 (the paper's time stepper).
 
-Each step solves F(y, (a0 y + a1 y_n + a2 y_n-1) / dt) = 0 by Newton's method with the
-Jacobian dF/dy + (a0/dt) dF/dy' (factorised by the system: banded LAPACK, bordered on periodic
-domains), refreshed within a step only when Newton contracts slowly. It is not carried over to
-the next step: Newton then contracts only linearly from the predictor, and the extra iterations
-cost more than the factorisations saved (measured on the dewetting film, docs/dynamics.md).
-Variable-step coefficients, with w = dt / dt_prev:
-a0 = (1 + 2w) / (1 + w), a1 = -(1 + w), a2 = w^2 / (1 + w); the first step is backward Euler.
-The local error is estimated from the difference to the quadratic extrapolation of the last three
-solutions (for constant steps the BDF2 error is 2/11 of it), measured on the differential unknowns
-in the weighted RMS norm with atol + rtol |y|; steps are rejected when it exceeds 1, when Newton
-fails, or (with an energy) when the energy would increase. Step sizes change by at most
-``max_growth`` per step, so that they can span many decades over a run.
+Each step solves F(y, (a0 y + a1 y_n + a2 y_n-1) / dt) = 0 by a simplified Newton iteration from
+the predictor (the quadratic extrapolation of the last three solutions, all unknowns, the
+algebraic ones included), with a factorisation of the iteration matrix dF/dy + cj dF/dy',
+cj = a0 / dt (banded LAPACK, bordered on periodic domains). Variable-step coefficients, with
+w = dt / dt_prev: a0 = (1 + 2w) / (1 + w), a1 = -(1 + w), a2 = w^2 / (1 + w); the first step is
+backward Euler.
+
+Newton (the rules of SUNDIALS IDA): the iteration stops when the error left in the iterate,
+estimated from the contraction rate as rate / (1 - rate) |d| (rate = (|d_m| / |d_0|)^(1/m)), is
+below ``newton_tol`` in the units of the error test; a fixed tolerance on |d| would iterate on far
+below what the error test can see. The factorisation is kept from step to step while
+cj / cj_factorised stays within [(1 - dcj) / (1 + dcj), (1 + dcj) / (1 - dcj)]
+(``reuse_dcj``), its updates scaled by 2 / (1 + cj / cj_factorised); it is refreshed (at the
+predictor, the step retried) when Newton with it diverges (rate > 0.9) or cannot meet the test
+within ``max_newton`` iterations at its rate. Any such matrix keeps the liquid volume: its h rows
+sum to cj' w^T on the h columns (the mobility terms are a divergence), the predictor and the BDF2
+formula conserve the volume, so the h rows of the residual sum to zero at the predictor and stay
+so under every update.
+
+Error test: the local error is estimated from the difference to the predictor (for constant
+steps the BDF2 error is 2/11 of it), measured on the differential unknowns in the weighted RMS
+norm with atol + rtol |y|; steps are rejected when it exceeds 1, when Newton fails, or (with an
+energy) when the energy would increase. Step sizes: the predictive controller of Gustafsson
+(the smaller of 0.9 err^(-1/3) and that times (dt / dt_prev) (err_prev / err)^(1/3)), which
+sees the error grow from step to step as a drop vanishes and shortens the steps before they fail;
+they change by at most ``max_growth`` per step, so that they can span many decades over a run.
+
+Everything the step sequence depends on is in ``BDF2State`` (the last error estimate, and where
+and at which cj the kept factorisation was computed, so that a resumed run refactorises the same
+matrix): runs resume bitwise.
 """
 
 from __future__ import annotations
@@ -19,7 +37,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -46,9 +64,12 @@ class StepOptions:
     dt_max: float = param(math.inf, "largest step size", lo=0, lo_open=True, finite=False)
     max_growth: float = param(2.0, "largest growth of the step size per step", lo=1,
                               lo_open=True)
-    newton_tol: float = param(1e-3, "Newton tolerance on the weighted RMS norm of the update "
-                              "(error-test units)", lo=0, lo_open=True)
-    max_newton: int = param(8, "Newton iterations per step", lo=1)
+    newton_tol: float = param(0.1, "Newton tolerance on the error left in the iterate, "
+                              "rate / (1 - rate) |update| (error-test units)", lo=0, lo_open=True)
+    max_newton: int = param(4, "Newton iterations per factorisation and step", lo=1)
+    reuse_dcj: float = param(0.25, "a factorisation is reused while (1 - dcj) / (1 + dcj) <= "
+                             "cj / cj_factorised <= (1 + dcj) / (1 - dcj) (0: a new one every "
+                             "step)", lo=0, hi=1, hi_open=True)
     energy_slack: float = param(1e-12, "relative energy increase tolerated as round-off", lo=0)
 
     def __post_init__(self) -> None:
@@ -73,13 +94,18 @@ class BDF2State:
     newton_iterations: int = 0
     jacobians: int = 0
     linear_solves: int = 0
+    newton_failures: int = 0  # with a kept factorisation: the step was retried with a new one
     seconds: float = 0.0
+    last_error: float = 0.0  # error estimate of the last accepted step (the step controller's)
+    # the kept factorisation: the state and cj it was computed at (checkpointed: a resumed run
+    # refactorises the same matrix), and the factorisation itself (not checkpointed)
+    jacobian_y: np.ndarray | None = None
+    jacobian_cj: float = 0.0
+    lin: Any = field(default=None, repr=False, compare=False)
 
     def stats(self) -> dict[str, Any]:
-        d = asdict(self)
-        for k in ("y", "history"):
-            d.pop(k)
-        return d
+        return {f.name: getattr(self, f.name) for f in fields(self)
+                if f.name not in ("y", "history", "jacobian_y", "lin")}
 
 
 def _coefficients(dt: float, dt_prev: float | None) -> tuple[float, float, float]:
@@ -109,17 +135,93 @@ def _rms(v: np.ndarray, iwt: np.ndarray, n: int) -> float:
     return math.sqrt(float(np.sum(s * s)) / n)
 
 
+def _reusable(st: BDF2State, cj: float, dcj: float) -> bool:
+    """The kept factorisation may serve a step at cj (IDA's rule on cj / cj_factorised)."""
+    if st.jacobian_y is None or dcj <= 0:
+        return False
+    r = cj / st.jacobian_cj
+    return (1 - dcj) / (1 + dcj) <= r <= (1 + dcj) / (1 - dcj)
+
+
+def _newton(system: Any, st: BDF2State, y0: np.ndarray, a0: float, base: np.ndarray,
+            dt: float, iwt: np.ndarray, n_diff: int, opts: StepOptions
+            ) -> tuple[np.ndarray | None, str]:
+    """Simplified Newton for F(y, (a0 y + base) / dt) = 0 from the predictor y0 (module
+    docstring): the kept factorisation if it may serve, else (or when it fails) a new one at
+    y0. Returns the iterate and '', or None and why it failed."""
+    cj = a0 / dt
+    fresh = not _reusable(st, cj, opts.reuse_dcj)
+    while True:
+        if fresh:
+            try:
+                st.lin = system.linearize(y0, cj)
+            except (RuntimeError, np.linalg.LinAlgError) as err:  # singular matrix
+                st.lin, st.jacobian_y = None, None
+                return None, str(err)
+            st.jacobians += 1
+            st.jacobian_y, st.jacobian_cj = y0, cj
+        elif st.lin is None:  # resumed: the matrix of the interrupted run (not counted again)
+            try:
+                st.lin = system.linearize(st.jacobian_y, st.jacobian_cj)
+            except (RuntimeError, np.linalg.LinAlgError):
+                fresh = True
+                continue
+        scale = 2 / (1 + cj / st.jacobian_cj)  # 1 for a new factorisation
+        # the rate before one is measured (IDA): a new factorisation contracts fast, a kept
+        # one is not trusted
+        ss = 20.0 if fresh else 100.0
+        y, d0, reason = y0, 0.0, ""
+        for m in range(opts.max_newton):
+            try:
+                d = st.lin.solve(system.residual(y, (a0 * y + base) / dt))
+            except (RuntimeError, np.linalg.LinAlgError) as err:
+                reason = str(err)
+                break
+            if scale != 1:
+                d *= scale
+            st.linear_solves += 1
+            st.newton_iterations += 1
+            y = y - d
+            if not np.all(np.isfinite(y)):
+                reason = "non-finite Newton iterate"
+                break
+            dn = _rms(d, iwt, n_diff)
+            if m == 0:
+                d0 = dn
+                if dn <= 1e-4 * opts.newton_tol:
+                    return y, ""
+            else:
+                rate = (dn / d0) ** (1 / m) if d0 > 0 else 0.0
+                if dn < 1e-2 * opts.newton_tol:  # at the round-off floor, whatever the rate
+                    return y, ""
+                if rate > 0.9:
+                    reason = f"Newton diverges (rate {rate:.2f})"
+                    break
+                ss = rate / (1 - rate)
+                # an old factorisation that cannot meet the test in the iterations left is
+                # given up at once
+                if not fresh and ss * dn * rate ** (opts.max_newton - 1 - m) > opts.newton_tol:
+                    reason = "slow contraction with a kept factorisation"
+                    break
+            if ss * dn <= opts.newton_tol:
+                return y, ""
+        else:
+            reason = reason or f"Newton did not converge in {opts.max_newton} iterations"
+        if fresh:
+            return None, reason
+        st.newton_failures += 1
+        fresh = True
+
+
 def bdf2(system: Any, st: BDF2State, t_end: float, opts: StepOptions,
          differential: np.ndarray, energy: Callable[[np.ndarray], float] | None = None,
          on_step: Callable[[BDF2State], bool | None] | None = None) -> BDF2State:
     """Advance ``st`` to ``t_end`` (exactly); ``on_step`` may return True to stop early.
 
     ``system`` has ``residual(y, yp)`` and ``linearize(y, cj)`` (a factorisation of
-    dF/dy + cj dF/dy' with ``solve(rhs)``; kept within a step while Newton contracts fast, so
-    every iterate solves the linearised equations with the step's own cj and the liquid volume
-    stays exact); ``differential`` masks the
-    unknowns that enter the error estimate. Raises IntegrationError (the state keeps the last
-    accepted step) when the step size falls below ``dt_min``.
+    dF/dy + cj dF/dy' with ``solve(rhs)``, kept in ``st`` across steps); ``differential`` masks
+    the unknowns that enter the error estimate. Raises IntegrationError (the state keeps the
+    last accepted step) when the step size falls below ``dt_min``.
     """
     clock = time.perf_counter()
     n_diff = int(np.count_nonzero(differential))
@@ -129,40 +231,14 @@ def bdf2(system: Any, st: BDF2State, t_end: float, opts: StepOptions,
         dt_prev = st.t - st.history[-1][0] if st.history else None
         a0, a1, a2 = _coefficients(dt, dt_prev)
         base = a1 * st.y + (a2 * st.history[-1][1] if st.history else 0.0)
-        y = _predict(st, st.t + dt) if st.history else st.y.copy()
+        pred = _predict(st, st.t + dt) if st.history else st.y.copy()
         wt = opts.atol + opts.rtol * np.abs(st.y)
         # 1 / wt on the differential unknowns, 0 elsewhere: norms without boolean gathers
         iwt = np.where(differential, 1.0 / wt, 0.0)
-        ok, reason, prev, lin = False, "", math.inf, None
-        for _ in range(opts.max_newton):
-            try:
-                if lin is None:  # first: a system may keep what the residual needs from it
-                    lin = system.linearize(y, a0 / dt)
-                    st.jacobians += 1
-                R = system.residual(y, (a0 * y + base) / dt)
-                d = lin.solve(R)
-            except (RuntimeError, np.linalg.LinAlgError) as err:  # singular matrix
-                reason = str(err)
-                break
-            st.linear_solves += 1
-            st.newton_iterations += 1
-            y = y - d
-            if not np.all(np.isfinite(y)):
-                reason = "non-finite Newton iterate"
-                break
-            dn = _rms(d, iwt, n_diff)
-            # converged, or stagnating at the round-off level well inside the error test
-            if dn < opts.newton_tol or (dn < 1e-2 and dn > 0.5 * prev):
-                ok = True
-                break
-            if dn > 0.2 * prev:  # slow contraction: refresh the Jacobian
-                lin = None
-            prev = dn
-        else:
-            reason = f"Newton did not converge in {opts.max_newton} iterations"
+        y, reason = _newton(system, st, pred, a0, base, dt, iwt, n_diff, opts)
+        ok = y is not None
         if ok and st.history:
-            est = ERROR_CONSTANT * (y - _predict(st, st.t + dt))
-            err = _rms(est, iwt, n_diff)
+            err = _rms(ERROR_CONSTANT * (y - pred), iwt, n_diff)
         else:
             err = 0.5 if ok else math.inf
         if ok and err <= 1 and energy is not None:
@@ -172,6 +248,8 @@ def bdf2(system: Any, st: BDF2State, t_end: float, opts: StepOptions,
                 st.rejected_energy += 1
         if not ok or err > 1:
             st.rejected += 1
+            if not ok:  # the kept factorisation is of no use at a quarter of the step
+                st.lin, st.jacobian_y = None, None
             st.dt = dt * (0.25 if not ok else max(0.2, 0.9 * err ** (-1 / 3)))
             if st.dt < opts.dt_min:
                 st.seconds += time.perf_counter() - clock
@@ -179,12 +257,20 @@ def bdf2(system: Any, st: BDF2State, t_end: float, opts: StepOptions,
                     f"step size {st.dt:.3g} below dt_min = {opts.dt_min:g} at t = {st.t:.6g} "
                     f"({reason or f'error estimate {err:.3g}'})", [])
             continue
+        assert y is not None
         st.history = [*st.history[-1:], (st.t, st.y)]
         st.t, st.y = st.t + dt, y
         if energy is not None:
             e_now = e_new
         st.steps += 1
-        grow = opts.max_growth if err == 0 else min(opts.max_growth, 0.9 * err ** (-1 / 3))
+        if err == 0:
+            grow = opts.max_growth
+        else:
+            grow = 0.9 * err ** (-1 / 3)
+            if st.last_error > 0 and dt_prev is not None:  # Gustafsson's predictive control
+                grow = min(grow, grow * (dt / dt_prev) * (st.last_error / err) ** (1 / 3))
+            grow = min(opts.max_growth, grow)
+        st.last_error = err
         if dt == st.dt:  # a step shortened to land on t_end leaves the controller's dt as it is
             st.dt = min(opts.dt_max, dt * max(grow, 0.2))
         if on_step is not None and on_step(st):

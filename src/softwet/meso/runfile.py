@@ -159,10 +159,12 @@ def save_checkpoint(path: Path, st: State, seconds: float, next_index: int,
                      stopped: str, with_fields: bool) -> None:
     records = records[:next_index]
     rows = np.array([[r[0], *(r[2][k] for k in SCALARS)] for r in records], dtype=float)
+    jac = getattr(st, "jacobian_y", None)  # bdf2 refactorises its kept matrix from this state
     arrays: dict[str, Any] = {
         "integrator": np.array(integrator_name(st)), "t": st.t, "y": st.y, "dt": st.dt,
         "hist_t": np.array([h[0] for h in st.history], dtype=float),
         "hist_y": np.array([h[1] for h in st.history], dtype=float).reshape(-1, st.y.size),
+        "jacobian_y": np.array([] if jac is None else jac, dtype=float),
         "counters": np.array(json.dumps({**st.stats(), "seconds": seconds})),
         "next_index": next_index, "rows": rows,
         "steps": np.array(steps, dtype=float).reshape(-1, len(STEPS)),
@@ -218,6 +220,8 @@ def load_checkpoint(path: Path, config: dict[str, Any]) -> dict[str, Any]:
     ck["integrator"] = str(ck.get("integrator", "bdf2"))  # older checkpoints: BDF2 only
     cls = IDAState if ck["integrator"] == "ida" else BDF2State
     ck["state"] = cls(float(ck["t"]), ck["y"].copy(), float(ck["dt"]), history, **counters)
+    if cls is BDF2State and ck.get("jacobian_y", np.empty(0)).size:
+        ck["state"].jacobian_y = ck["jacobian_y"].copy()
     return ck
 
 
