@@ -18,6 +18,7 @@ from softwet.meso.equilibria import cold_start, equilibrium, make_problem
 from softwet.meso.mesh import MeshOptions
 from softwet.meso.params import MesoParams
 from softwet.meso.problem import initial_radius
+from softwet.physics import Axisymmetric
 from softwet.solvers import NewtonOptions
 
 
@@ -53,6 +54,12 @@ def main() -> None:
     rows.append(("equilibrium, ell_ec = 0.1 (cold start + homotopy)", f"{t:.3f} s",
                  f"{res.x.size} nodes, {res.stats.iterations} Newton its, "
                  f"theta_L = {res.theta_L_deg:.4f} deg"))
+    _generated(False, Axisymmetric())  # the radial energy's code generation (~1.3 s), not timed
+    for ell in (0.1, 1.0):  # issue 13: under 0.2 s (the plane's row above for comparison)
+        t, res = timed(lambda ell=ell: equilibrium(ell_ec=ell, geometry="axisymmetric"))
+        rows.append((f"equilibrium, axisymmetric, ell_ec = {ell:g} (cold start + homotopy)",
+                     f"{t:.3f} s", f"{res.x.size} nodes (section), {res.stats.iterations} Newton "
+                     f"its, theta_L = {res.theta_L_deg:.4f} deg"))
     t, ds = timed(lambda: branch(param="ell_ec", start=1e-3, stop=1e2, min_points=150), 3)
     rows.append(("branch ell_ec 1e-3 .. 1e2, >= 150 points", f"{t:.2f} s",
                  f"{ds.attrs['points']} points, {ds.attrs['corrector_iterations']} corrector its, "

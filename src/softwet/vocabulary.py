@@ -80,7 +80,11 @@ SHARED: tuple[Quantity, ...] = (
 
 #: mesoscopic (Winkler) model only
 MESO: tuple[Quantity, ...] = (
-    _q("xi_integral", "int xi dx (zero at equilibrium, sec:mesomodel-summ)", "volume"),
+    _q("xi_integral", "int xi dA: dx, or 2 pi r dr around an axis (zero at equilibrium, "
+       "sec:mesomodel-summ)", "volume"),
+    _q("J_SL", "area stretch at the contact line, wetted side: the argument of gamma and f "
+       "(lam_SL in the plane, lam_SL times the hoop stretch around an axis)"),
+    _q("J_SV", "area stretch at the contact line, dry side (lam_SV in the plane)"),
     _q("theta_max_slope_deg", "steepest slope of the liquid surface", "angle"),
     _q("nodes", "mesh nodes", "count"),
     _q("energy_LV", "liquid-vapour surface energy", "energy"),

@@ -20,6 +20,7 @@ import xarray as xr
 from softwet.analysis.contact_angle import liquid_angle
 from softwet.errors import ConvergenceError, InadmissibleError
 from softwet.meso.energy import NFIELD, area_stretch_of, lam_of
+from softwet.meso.initial import domain_length
 from softwet.meso.mesh import MeshOptions, curvature_spacing, graded_mesh, zone_slope
 from softwet.meso.options import NEWTON
 from softwet.meso.params import MesoParams
@@ -79,10 +80,16 @@ def solve(problem: MesoProblem, z0: np.ndarray, solver: NewtonOptions,
 
 
 def make_problem(params: MesoParams, r: float, mesh: MeshOptions, front_slope: float = 0.0,
-                 profile: tuple[np.ndarray, np.ndarray] | None = None) -> MesoProblem:
+                 profile: tuple[np.ndarray, np.ndarray] | None = None,
+                 pressure: float | None = None) -> MesoProblem:
     """The problem on a mesh graded around the contact line at r (``profile``: the state it is
-    graded for, softwet.meso.mesh.graded_mesh)."""
+    graded for, softwet.meso.mesh.graded_mesh) on the domain for the drop's ``pressure``
+    (softwet.meso.initial.domain_length; default: the cap's at Young's angle)."""
+    if pressure is None:
+        pressure = params.geom.laplace_pressure(params.surface.gamma_LV, r,
+                                                math.radians(params.theta_Y_inf_deg))
     x, i_pin = graded_mesh(r, params.h_a, params.ell_ec, mesh, full=params.full_domain,
+                           L=domain_length(params, mesh, r, pressure),
                            front_slope=front_slope, profile=profile)
     return MesoProblem(params, x, i_pin)
 
@@ -144,7 +151,8 @@ def adapt(state: State, mesh: MeshOptions, solver: NewtonOptions, max_remesh: in
         a = z[-1]
         r = a * abs(pr.X[pr.i_pin])
         L = a * pr.X[-1]
-        L_need = mesh.domain_length(r, p.ell_ec)
+        P = float(z[pr.N])  # the drop's pressure: the adsorption layer's share sets a cap
+        L_need = domain_length(p, mesh, r, P)
         s = front_slope(pr, z, mesh)
         coarsest, finest = spacing_ratio(state, mesh, s)
         fine_ok = finest >= 0.25 and coarsest <= 1 + 5 * tol  # not too coarse, nor too fine
@@ -153,10 +161,10 @@ def adapt(state: State, mesh: MeshOptions, solver: NewtonOptions, max_remesh: in
         profile = profile_of(pr, z)
         steep = mesh.graded and s > 1  # there, a failing Newton is not worth the fallback
         try:
-            new = make_problem(p, r, mesh, s, profile)
+            new = make_problem(p, r, mesh, s, profile, P)
             z, st = solve(new, new.interpolate(pr, z), solver, state.stats, not steep)
         except ConvergenceError:  # the front is steeper than the spacing rule expects
-            new = make_problem(p, r, mesh.refined_front(), s, profile)
+            new = make_problem(p, r, mesh.refined_front(), s, profile, P)
             z, st = solve(new, new.interpolate(pr, z), solver, state.stats)
         state = State(new, z, st)
     return state
@@ -360,7 +368,7 @@ def contact_values(params: MesoParams, x: np.ndarray, xi: np.ndarray, u: np.ndar
     slope_SV = _one_sided(xm, slope, xt, delta, 4 * delta)
     d_SL, d_SV = np.array([1.0, slope_SL]), np.array([1.0, slope_SV])
     theta = math.radians(angle["theta_L_deg"])
-    return {"lam_SL": lam_SL, "lam_SV": lam_SV,
+    return {"lam_SL": lam_SL, "lam_SV": lam_SV, "J_SL": J_SL, "J_SV": J_SV,
             "mu_SL": float(s.mu_SL(J_SL)), "mu_SV": float(s.mu_SV(J_SV)),  # eq:mueq
             "Upsilon_SL": float(s.Upsilon_SL(J_SL)), "Upsilon_SV": float(s.Upsilon_SV(J_SV)),
             "phi_SL_deg": math.degrees(math.atan(slope_SL)),

@@ -25,6 +25,9 @@ MESH = MeshOptions()
 FILM_RESOLUTION = 10.0
 #: above this film height (h_a) a drop is its circular cap (rigid_drop)
 H_CORE = 30.0
+#: around an axis the domain is capped where the adsorption layer beyond the drop would hold
+#: this share of the liquid (MeshOptions.film_share; no cap in the plane by default)
+FILM_SHARE = 1e-3
 
 Initial = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float | None]
 
@@ -55,11 +58,13 @@ def cap(params: MesoParams, initial_angle: float | None = None, mesh: MeshOption
     th, h_a, V = math.radians(th_deg), params.h_a, params.volume_value
     geom = params.geom
     r0 = geom.cap_half_width(V, th)
-    rY = geom.cap_half_width(V, math.radians(params.theta_Y_inf_deg))
+    rY = geom.cap_half_width(V, math.radians(params.theta_Y_inf_deg))  # at rest
     half = abs(rY - r0) / 2 + CAP_MARGIN * h_a
     opts = replace(mesh, window=max(mesh.window, half / h_a))
+    thY = math.radians(params.theta_Y_inf_deg)
+    P = geom.laplace_pressure(params.surface.gamma_LV, rY, thY)  # of the drop at rest
     x, _ = graded_mesh((r0 + rY) / 2, h_a, params.ell_ec, opts, full=geom.mirrored,
-                       L=mesh.domain_length(max(r0, rY), params.ell_ec))
+                       L=domain_length(params, mesh, max(r0, rY), P))
     x, period = _periodic(x, periodic)
     w = geom.nodal_weights(x if period is None else np.append(x, x[0] + period))
     if period is not None:  # node 0 is also the end of the period
@@ -84,6 +89,33 @@ def d2f_dh2(params: MesoParams, h: float) -> float:
     """d2f/dh2 of the wetting potential at the prestretch (negative: spinodal; for eq:fhlambda
     at h > 2^(1/3) h_a), from its one symbolic expression (softwet.physics.wetting)."""
     return float(params.wetting.d2f_dh2(h, params.J_inf))
+
+
+def domain_length(params: MesoParams, mesh: MeshOptions, r: float, pressure: float) -> float:
+    """The domain's half-length (radius around an axis): mesh.domain_length(r, ell_ec), capped
+    where the adsorption layer would hold more than ``film_share`` of the liquid, at least
+    mesh.L_min r.
+
+    Under the drop's pressure P the layer is h_a + P / f''(h_a) thick (the h-equation f'(h) = P
+    of the flat film, linearised), so the domain of area A(L) holds A(L) P / f''(h_a) of the
+    volume int (h - h_a) dA. Around an axis A = pi L^2: on the default domain r + 15 ell_ec at
+    h_a = 5e-4 the layer held 4 % of the liquid at ell_ec = 10 and took almost all of it at
+    ell_ec = 40 (the drop, smaller, has a higher P: it dissolves into the layer), while
+    theta_L changes by < 0.003 deg between L = r + 3 ell_ec and r + 15 ell_ec up to ell_ec =
+    20 (docs/meso.md, "Axisymmetric drops"). In the plane A = L, 2e-4 of the liquid at ell_ec
+    = 40: no cap by default there.
+    """
+    L = mesh.domain_length(r, params.ell_ec)
+    share = mesh.film_share if mesh.film_share is not None else (
+        None if params.geom.mirrored else FILM_SHARE)
+    if share is None or not pressure > 0:
+        return L
+    geom = params.geom
+    thick = pressure / d2f_dh2(params, params.h_a)  # the layer's excess thickness
+    per_domain = params.volume_value / (2 if geom.mirrored else 1)
+    unit = float(np.sum(geom.nodal_weights(np.array([0.0, 1.0]))))  # A(L) = unit L^dimension
+    cap = (share * per_domain / (thick * unit)) ** (1 / geom.dimension)
+    return max(min(L, cap), mesh.L_min * r)
 
 
 def spinodal_wavelength(params: MesoParams, h0: float) -> float:

@@ -64,6 +64,11 @@ class MeshOptions:
                              "by this fraction of max(1, |u'|)", lo=0, hi=1, lo_open=True)
     zone: float = param(10.0, "graded window: the uniform contact-line zone reaches to where "
                         "the film is this thick [h_a]", lo=1, hi=1e3)
+    film_share: float | None = param(
+        None, "cap the domain where the adsorption layer beyond the drop would hold this share "
+        "of the liquid (it thickens by P / f''(h_a) under the drop's pressure P, over an area "
+        "~ L^2 around an axis) [default: 1e-3 around an axis, no cap in the plane]", lo=0,
+        hi=1, lo_open=True)
 
     def __post_init__(self) -> None:
         check(self, "mesh.")

@@ -55,7 +55,8 @@ NC_FORMAT = "NETCDF3_64BIT_OFFSET"
 LENGTH = {"units": "1", "dimension": "length"}
 STEP = StepOptions()
 #: run settings that checkpoints written before they existed do not hold, at their old values
-OLDER_DEFAULTS = {"full_domain": False, "geometry": "plane", "potential": "vdw"}
+OLDER_DEFAULTS = {"full_domain": False, "geometry": "plane", "potential": "vdw",
+                  "mesh_film_share": None}
 
 
 class EvolveError(IntegrationError):

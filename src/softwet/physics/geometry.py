@@ -187,9 +187,10 @@ class Axisymmetric(Geometry):
         return math.pi * (xa + xb)
 
     def element_average(self, fa: Any, fb: Any, xa: Any, xb: Any, xp: Any = np) -> Any:
-        """Exact hat-function weights on 2 pi s ds: 2 pi [(2 xa + xb) fa + (xa + 2 xb) fb] / 6
-        (the element's share of nodal_weights)."""
-        return math.pi * ((2 * xa + xb) * fa + (xa + 2 * xb) * fb) / 3
+        """The element's share of nodal_weights per unit length: each end takes the annulus
+        between it and the midpoint m, pi (m^2 - xa^2) and pi (xb^2 - m^2), i.e.
+        pi [(3 xa + xb) fa + (xa + 3 xb) fb] / 4."""
+        return math.pi * ((3 * xa + xb) * fa + (xa + 3 * xb) * fb) / 4
 
     def prestretch(self, lam: float) -> tuple[float, float]:
         """Equibiaxial (lam in every direction of the surface; a uniaxial stretch would break
@@ -205,13 +206,20 @@ class Axisymmetric(Geometry):
         return x / X
 
     def nodal_weights(self, x: np.ndarray) -> np.ndarray:
-        """Exact weights of hat functions on 2 pi r dr: sum(w * h) is the integral of the linear
-        interpolant of h over the disc (element [a, b]: 2 pi (b - a)(2a + b)/6 and (a + 2b)/6)."""
+        """Lumped weights on 2 pi r dr: the exact area of each node's annulus between the
+        element midpoints, pi (m_+^2 - m_-^2) (pi m_1^2 on the axis), the dual cells of the
+        plane's trapezoidal rule. sum(w * h) is exact for constants and second order for the
+        linear interpolant (the hat-function weights would be exact there); with these, the
+        discrete Laplace law of a thin-film drop telescopes to the sphere's at the element
+        midpoints, as the trapezoid's does to the circle's: theta_L of the mesoscopic model moved
+        by 0.012 deg from the default mesh to 4x finer with hat weights, by 1.5e-4 deg with
+        these (docs/meso.md, "Axisymmetric drops")."""
         a, b = x[:-1], x[1:]
+        m2 = ((a + b) / 2) ** 2
         w = np.zeros_like(x)
-        w[:-1] += (b - a) * (2 * a + b) / 6
-        w[1:] += (b - a) * (a + 2 * b) / 6
-        return 2 * math.pi * w
+        w[:-1] += m2 - a**2
+        w[1:] += b**2 - m2
+        return math.pi * w
 
     def cap_volume(self, r: float, theta: float) -> float:
         """Volume of a spherical cap of contact radius r at angle theta (rad):
