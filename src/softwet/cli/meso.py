@@ -55,7 +55,7 @@ def meso() -> None:
 
 
 def print_summary(summary: dict[str, Any]) -> None:
-    print_table(summary, SUMMARY + (("xi_integral", "int xi dx"),))
+    print_table(summary, SUMMARY + (("xi_integral", "int xi dA"),))
     st = summary["stats"]
     click.echo(f"  {'Newton iterations / time [s]':<32} {st['iterations']} / {st['seconds']:.2f}")
 

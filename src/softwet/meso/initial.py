@@ -96,8 +96,8 @@ def domain_length(params: MesoParams, mesh: MeshOptions, r: float, pressure: flo
     where the adsorption layer would hold more than ``film_share`` of the liquid, at least
     mesh.L_min r.
 
-    Under the drop's pressure P the layer is h_a + P / f''(h_a) thick (the h-equation f'(h) = P
-    of the flat film, linearised), so the domain of area A(L) holds A(L) P / f''(h_a) of the
+    Under the drop's pressure P the layer is h_a + P / f''(h_a) thick (eq:varimeso-h of the
+    flat film, f'(h) = P, linearised), so the domain of area A(L) holds A(L) P / f''(h_a) of the
     volume int (h - h_a) dA. Around an axis A = pi L^2: on the default domain r + 15 ell_ec at
     h_a = 5e-4 the layer held 4 % of the liquid at ell_ec = 10 and took almost all of it at
     ell_ec = 40 (the drop, smaller, has a higher P: it dissolves into the layer), while
