@@ -210,8 +210,8 @@ def test_a_thin_ring_far_from_the_axis_is_the_plane_ridge():
 @pytest.mark.parametrize("lam_inf", [1.0, 1.2])
 def test_rigid_limit_is_young_at_the_area_prestretch(ratio, lam_inf):
     """theta_L = theta_Y(J_inf), cos theta_Y = gamma_SV(J) - gamma_SL(J), J = lam_inf^2, at
-    ell_ec / r = 1e-3 (measured: within 0.022 deg in all six cases, an O(h_a) line-tension
-    offset that halves with h_a)."""
+    ell_ec / r = 1e-3 (measured: -0.024 to -0.036 deg in the six cases: a line tension of the
+    mesoscopic contact line, O(h_a / r), and the softness 1e-3 itself; docs/meso.md)."""
     res = equilibrium(ell_ec=1e-3, lam_inf=lam_inf, gamma_SV1=ratio / 3, geometry="axisymmetric")
     assert res.ell_ec_over_r == pytest.approx(1e-3, rel=0.25)
     J = lam_inf**2
@@ -235,7 +235,7 @@ SOFT = [(r, lam) for lam in (1.0, 1.2) for r in ASYM if (r, lam) != (3.0, 1.2)]
 @pytest.mark.parametrize("ratio, lam_inf", SOFT)
 def test_soft_limit_obeys_neumann_and_mu_is_continuous(ratio, lam_inf):
     """Neumann's balance of the local tensions at the tip (at J) within 0.3 deg (measured
-    <= 0.16 deg), and the no-pinning condition mu_SL = mu_SV (eq:mueq at J) as the model gives
+    <= 0.033 deg), and the no-pinning condition mu_SL = mu_SV (eq:mueq at J) as the model gives
     it: the one-sided fits agree to 1 % of mu, and mu has no jump from element to element."""
     res = equilibrium(ell_ec=40.0, lam_inf=lam_inf, gamma_SV1=ratio / 3, geometry="axisymmetric")
     assert res.ell_ec_over_r >= 30
@@ -318,7 +318,7 @@ def spreading(request):
 
 def test_radial_spreading_run(spreading):
     """Energy never increasing, mass to 1e-12, the drop widens from 1.5 theta_Y and ends at the
-    equilibrium of the same parameters (theta_L within 0.05 deg; measured 0.005 deg)."""
+    equilibrium of the same parameters (theta_L within 0.05 deg; measured 4e-4 deg)."""
     ds = spreading
     E = ds["step_energy"].values
     assert np.all(np.diff(E) <= 1e-12 * np.abs(E).max())
