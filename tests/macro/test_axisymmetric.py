@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from softwet.errors import ParameterError
-from softwet.macro import MacroParams, RefineOptions, equilibrium
+from softwet.macro import MacroParams, RefineOptions, chain, equilibrium
 from softwet.macro.linear import LinearCylinder, drop_surface_displacement
 
 
@@ -63,3 +63,19 @@ def test_young_angle_of_the_area_prestretch_and_refusals():
     with pytest.raises(ParameterError, match="area prestretch"):
         params(geometry="axisymmetric", lam_inf=1.3, gamma_SV1=1.0)
     assert math.isclose(params(lam_inf=1.3, gamma_SV1=1.0).J_inf, 1.3)  # plane: fine
+
+
+@pytest.mark.slow
+def test_a_chain_until_lost_ends_where_neumanns_triangle_closes():
+    """gamma_SV1 = 3 gamma_SL1 with the equibiaxial prestretch 1.2 (J = 1.44): theta_L falls to
+    zero near ell_ec / r ~ 0.85, where Upsilon_SV - Upsilon_SL reaches gamma_LV at the tip; the
+    chain stops there (``until_lost``) instead of raising (without it) or returning theta_L <= 0."""
+    kw = dict(geometry="axisymmetric", theta_Y0=21.06, gamma_SL0=1 / 3, gamma_SL1=1 / 3,
+              gamma_SV1=1.0, lam_inf=1.2, refine_opts=RefineOptions(levels=5, ell_resolution=50))
+    ch = chain(ell_ec_values=[0.1, 1.0, 10.0], until_lost=True, **kw)
+    last = ch.points[-1]
+    assert 0.1 < last.ell_ec < ch.lost_at <= 1.0
+    assert 0 < last.theta_L_deg < 3.0
+    assert last.Upsilon_SV - last.Upsilon_SL > 0.99 * last.params.surface.gamma_LV
+    assert all(p.neumann_residual < 2e-3 for p in ch.points)
+    assert "lost_at" in ch.to_xarray().attrs

@@ -12,7 +12,7 @@ from softwet.cli.common import user_errors, write_outputs
 from softwet.cli.macro import macro
 from softwet.cli.meso import meso, print_summary
 from softwet.cli.plot import plot
-from softwet.cli.reproduce import reproduce_cmd
+from softwet.cli.reproduce import reproduce_cmd, study_cmd
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -46,5 +46,5 @@ def run(out_dir: Path) -> None:
     print_summary(res.summary())
 
 
-for group in (meso, macro, plot, reproduce_cmd):
+for group in (meso, macro, plot, reproduce_cmd, study_cmd):
     main.add_command(group)

@@ -39,23 +39,55 @@ def print_reproduce_summary(results: dict[str, dict[str, Any]]) -> None:
                    f"{t.get('make_seconds', 0.0):>9.1f}")
 
 
+def _sweep_options(default_out: str):
+    """The options ``reproduce`` and ``study`` share (one sweep engine, one output layout)."""
+    options = [
+        click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+                     default=Path(default_out), show_default=True,
+                     help="output directory: <figure>.png/.pdf/.nc, checks.json and the sweep/ "
+                     "cases"),
+        click.option("--quick", is_flag=True,
+                     help="coarse settings (minutes, not the paper's accuracy)"),
+        click.option("--workers", type=click.IntRange(min=1), default=2, show_default=True,
+                     help="local worker processes (1: in this process)"),
+        click.option("--scheduler-security", type=click.Path(exists=True, dir_okay=False),
+                     default=None, help="Dask configuration file (YAML) with the TLS settings of "
+                     "the scheduler (distributed.comm.tls.ca-file, client.cert, client.key, ...)"),
+        click.option("--scheduler", type=str, default=None,
+                     help="address tcp://host:port of a trusted Dask scheduler (it exchanges "
+                     "pickles) instead of local workers (OUT must be shared with the workers)"),
+        click.option("--resume", is_flag=True,
+                     help="keep the finished cases in OUT/sweep, run the rest"),
+    ]
+
+    def apply(fun):
+        for option in reversed(options):
+            fun = option(fun)
+        return fun
+    return apply
+
+
+def _run(chosen: list[str], out_dir: Path, quick: bool, workers: int, scheduler: str | None,
+         scheduler_security: str | None, resume: bool) -> None:
+    from softwet.reproduce.runner import ReproduceError, reproduce
+
+    failed: ReproduceError | None = None
+    with user_errors():
+        try:
+            results = reproduce(chosen, out_dir, quick=quick, workers=workers, scheduler=scheduler,
+                                security=scheduler_security, resume=resume, progress=True)
+        except ReproduceError as err:
+            failed, results = err, err.results
+    print_reproduce_summary(results)
+    click.echo(f"wrote {out_dir / 'checks.json'}", err=True)
+    if failed is not None:
+        raise FigureFailed(str(failed))
+
+
 @click.command("reproduce")
 @click.argument("figures", nargs=-1, required=True,
                 type=click.Choice([*_figure_names(), "all"], case_sensitive=False))
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
-              default=Path("reproduce"), show_default=True,
-              help="output directory: <figure>.png/.pdf/.nc, checks.json and the sweep/ cases")
-@click.option("--quick", is_flag=True, help="coarse settings (minutes, not the paper's accuracy)")
-@click.option("--workers", type=click.IntRange(min=1), default=2, show_default=True,
-              help="local worker processes (1: in this process)")
-@click.option("--scheduler-security", type=click.Path(exists=True, dir_okay=False),
-              default=None, help="Dask configuration file (YAML) with the TLS settings of the "
-              "scheduler (distributed.comm.tls.ca-file, client.cert, client.key, ...)")
-@click.option("--scheduler", type=str, default=None,
-              help="address tcp://host:port of a trusted Dask scheduler (it exchanges pickles) "
-              "instead of local workers (OUT must be "
-              "shared with the workers)")
-@click.option("--resume", is_flag=True, help="keep the finished cases in OUT/sweep, run the rest")
+@_sweep_options("reproduce")
 def reproduce_cmd(figures: tuple[str, ...], out_dir: Path, quick: bool, workers: int,
                   scheduler: str | None, scheduler_security: str | None, resume: bool) -> None:
     """Compute and draw the paper's figures (FIGURES: fig1 fig4 ... or all), one sweep for all.
@@ -65,19 +97,29 @@ def reproduce_cmd(figures: tuple[str, ...], out_dir: Path, quick: bool, workers:
     not stop the others: the figures it belongs to are reported and the exit status is 3.
     The progress bar over the cases is drawn on stderr.
     """
-    from softwet.reproduce.runner import FIGURE_NAMES, ReproduceError, reproduce
-
     names = [n.lower() for n in figures]
-    chosen = list(FIGURE_NAMES) if "all" in names else list(dict.fromkeys(names))
-    failed: ReproduceError | None = None
-    with user_errors():
-        try:
-            results = reproduce(chosen, out_dir, quick=quick, workers=workers, scheduler=scheduler,
-                                security=scheduler_security,
-                                resume=resume, progress=True)
-        except ReproduceError as err:
-            failed, results = err, err.results
-    print_reproduce_summary(results)
-    click.echo(f"wrote {out_dir / 'checks.json'}", err=True)
-    if failed is not None:
-        raise FigureFailed(str(failed))
+    chosen = list(_figure_names()) if "all" in names else list(dict.fromkeys(names))
+    _run(chosen, out_dir, quick, workers, scheduler, scheduler_security, resume)
+
+
+def _study_names() -> tuple[str, ...]:
+    from softwet.reproduce.runner import STUDIES
+
+    return tuple(STUDIES)
+
+
+@click.command("study")
+@click.argument("studies", nargs=-1, required=True,
+                type=click.Choice(_study_names(), case_sensitive=False))
+@_sweep_options("study")
+def study_cmd(studies: tuple[str, ...], out_dir: Path, quick: bool, workers: int,
+              scheduler: str | None, scheduler_security: str | None, resume: bool) -> None:
+    """Studies beyond the paper (STUDIES: transition-3d), on the engine of ``reproduce``.
+
+    transition-3d: theta_L against ell_ec / r for the three asymmetries and lam_inf = 1, 1.2,
+    both models, plane and axisymmetric (docs/studies.md). The same outputs as ``reproduce``:
+    OUT/<study>.png/.pdf/.nc, OUT/checks.json, the cases in OUT/sweep (the plane cases are
+    fig4's: with the same OUT and --resume, a reproduce run's cases are reused).
+    """
+    _run(list(dict.fromkeys(n.lower() for n in studies)), out_dir, quick, workers, scheduler,
+         scheduler_security, resume)

@@ -145,14 +145,15 @@ class MacroSolver:
                                            f"way to {t1:.6g}", history) from err
         return its
 
-    def solve(self, ell_ec: float) -> int:
+    def solve(self, ell_ec: float, homotopy: bool = True) -> int:
         """Converge at ``ell_ec`` on the current mesh; returns the Newton iterations spent.
 
         Newton from the current state first. If it fails: continuation in log(ell_ec) from the
         last converged softness; from the flat substrate (or if that fails too), a homotopy
         that starts at ELL_START with the symmetric Shuttleworth effect (stretch continuous),
-        ramps gamma_SV^1 to its value and then ell_ec to the target. Raises ConvergenceError
-        when even the smallest step fails.
+        ramps gamma_SV^1 to its value and then ell_ec to the target (not if ``homotopy`` is
+        false and a continuation was possible). Raises ConvergenceError when even the smallest
+        step fails.
         """
         self.model.set_contact_segments(*contact_neighbours(self.mesh))
         s = self.params.surface
@@ -173,8 +174,11 @@ class MacroSolver:
             try:
                 return self._continue(set_ell, math.log(self.ell_ec), math.log(ell_ec),
                                       "log ell_ec")
-            except ConvergenceError:
-                pass
+            except ConvergenceError as err:
+                if not homotopy:
+                    raise ConvergenceError(f"no equilibrium at ell_ec = {ell_ec:.4g}: Newton "
+                                           f"failed ({first}) and the continuation too ({err})",
+                                           first.history + err.history) from err
         # homotopy from the flat substrate
         self.model.G.Set(s.gamma_LV / ELL_START)
         self.model.homogeneous_state(self.gf)
@@ -299,14 +303,15 @@ class MacroSolver:
                 on_level(st)
         self.coarse = False
 
-    def step_to(self, ell_ec: float) -> LevelStats:
+    def step_to(self, ell_ec: float, homotopy: bool = True) -> LevelStats:
         """Warm start: converge at ``ell_ec`` on the current mesh from the current state, then
         refine until the contact-line elements resolve ell_ec (RefineOptions.ell_resolution,
-        up to max_levels); returns the step's statistics. ``result()`` then describes it."""
+        up to max_levels); returns the step's statistics. ``result()`` then describes it.
+        ``homotopy``: as in ``solve``."""
         ro = self.refine_opts
         t0 = time.perf_counter()
         angle = self.choose_angle_mode(ell_ec)
-        its = self.solve(ell_ec)
+        its = self.solve(ell_ec, homotopy)
         while (ro.ell_resolution > 0 and self.refinements < ro.max_levels
                and max(contact_neighbours(self.mesh)) * ro.ell_resolution > ell_ec):
             self.refine()
@@ -545,9 +550,13 @@ def equilibrium(params: MacroParams | None = None, refine_opts: RefineOptions | 
 
 @dataclass
 class MacroChain:
-    """Equilibria along the stiffness, each warm-started from the previous one."""
+    """Equilibria along the stiffness, each warm-started from the previous one. ``lost_at``:
+    where a chain run with ``until_lost`` found no equilibrium (None: every value converged),
+    ``lost_reason`` why."""
 
     points: list[MacroEquilibrium]
+    lost_at: float | None = None
+    lost_reason: str = ""
 
     def to_xarray(self) -> xr.Dataset:
         """The chain by the one rule (softwet.io.netcdf.sequence_dataset): scalars on ``point``
@@ -561,30 +570,67 @@ class MacroChain:
             coords["X"] = self.points[0].profiles["X"]
             for f in ("x", "xi", "u_rel", "lam"):
                 data[f] = (("point", "X"), np.array([p.profiles[f] for p in self.points]))
-        return sequence_dataset("macro_chain", "macro", rows, self.points[0].params.flat(),
-                                param="ell_ec", data=data, coords=coords)
+        ds = sequence_dataset("macro_chain", "macro", rows, self.points[0].params.flat(),
+                              param="ell_ec", data=data, coords=coords)
+        if self.lost_at is not None:
+            ds.attrs.update(lost_at=self.lost_at, lost_reason=self.lost_reason)
+        return ds
+
+
+#: halvings of a failed step in log ell_ec before a chain with ``until_lost`` ends there
+LOST_BISECTIONS = 3
 
 
 def chain(params: MacroParams | None = None, ell_ec_values: Sequence[float] | None = None,
           refine_opts: RefineOptions | None = None, newton_opts: NewtonOptions | None = None,
-          on_point: Callable[[MacroEquilibrium], None] | None = None,
+          on_point: Callable[[MacroEquilibrium], None] | None = None, until_lost: bool = False,
           **changes: Any) -> MacroChain:
     """Equilibria at ``ell_ec_values``: adaptive levels at the first, warm starts after it
-    (MacroSolver.step_to: a point stiffer than the mesh resolves gets more levels)."""
+    (MacroSolver.step_to: a point stiffer than the mesh resolves gets more levels).
+
+    A step that finds no equilibrium raises ConvergenceError, unless ``until_lost``: then the
+    step is halved in log ell_ec (LOST_BISECTIONS times) from the last converged state, the
+    chain follows the equilibrium as far as it gets and ends there, with ``lost_at`` the first
+    value without one (e.g. where Neumann's triangle at the tip closes, Upsilon_SV - Upsilon_SL
+    -> gamma_LV, and the liquid angle goes to zero)."""
     params = (params or MacroParams()).with_(**changes) if changes else (params or MacroParams())
     values = list(ell_ec_values if ell_ec_values is not None else np.geomspace(1e-3, 1e2, 11))
     ro, no = _options(refine_opts, newton_opts)
     solver = MacroSolver(params.with_(ell_ec=values[0]), ro, no)
-    points = []
-    for k, ell in enumerate(values):
-        t0 = time.perf_counter()
+    points: list[MacroEquilibrium] = []
+
+    def step(k: int, ell: float, t0: float) -> MacroEquilibrium:
         if k == 0:
             solver.run_levels(ell)
-        else:
-            solver.levels = [solver.step_to(ell)]
+        else:   # until_lost: no restart from the flat substrate (it would find no other state)
+            solver.levels = [solver.step_to(ell, homotopy=not until_lost)]
         res = solver.result(time.perf_counter() - t0)
         res._solver = None                    # the state moves on; keep the result detached
+        return res
+
+    def record(res: MacroEquilibrium) -> None:
         points.append(res)
         if on_point:
             on_point(res)
+
+    for k, ell in enumerate(values):
+        if k == 0 or not until_lost:
+            record(step(k, ell, time.perf_counter()))
+            continue
+        target, halvings, lost = ell, 0, ell
+        while True:
+            saved = (solver.gf.vec.FV().NumPy().copy(), solver.ell_ec, list(solver.converged))
+            try:
+                record(step(k, target, time.perf_counter()))
+            except ConvergenceError as err:   # InadmissibleError too: theta_L <= 0
+                state, solver.ell_ec, solver.converged = saved
+                lost = min(lost, target)
+                if halvings == LOST_BISECTIONS or state.size != solver.gf.vec.size:
+                    return MacroChain(points, lost_at=lost, lost_reason=str(err))
+                solver.gf.vec.FV().NumPy()[:] = state
+                target, halvings = math.sqrt(solver.ell_ec * target), halvings + 1
+                continue
+            if target == ell:
+                break
+            target = ell
     return MacroChain(points)

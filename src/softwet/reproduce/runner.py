@@ -23,6 +23,8 @@ from softwet.reproduce.base import Figure
 
 #: the figures softwet reproduces, in the paper's order (softwet.reproduce.<name>.FIGURE)
 FIGURE_NAMES = ("fig1", "fig4", "fig5", "fig6", "fig7", "fig8")
+#: studies beyond the paper (``softwet study``): name -> module with its FIGURE, made alike
+STUDIES = {"transition-3d": "softwet.reproduce.transition3d"}
 CHECKS = "checks.json"
 SWEEP = "sweep"
 MODELS = ("nh", "meso")
@@ -38,9 +40,9 @@ class ReproduceError(RuntimeError):
 
 def load_figure(name: str) -> Figure:
     """The FIGURE of softwet.reproduce.<name>, imported only when asked for (figures are heavy)."""
-    if name not in FIGURE_NAMES:
-        raise ParameterError("figure", name, f"one of {', '.join(FIGURE_NAMES)}")
-    module = f"softwet.reproduce.{name}"
+    if name not in FIGURE_NAMES and name not in STUDIES:
+        raise ParameterError("figure", name, f"one of {', '.join((*FIGURE_NAMES, *STUDIES))}")
+    module = STUDIES.get(name, f"softwet.reproduce.{name}")
     try:
         fig = importlib.import_module(module).FIGURE
     except ModuleNotFoundError as err:
@@ -49,7 +51,7 @@ def load_figure(name: str) -> Figure:
         raise ParameterError("figure", name, "a figure whose module exists",
                              f"{module} is not written yet") from None
     if not isinstance(fig, Figure) or fig.name != name:
-        raise ParameterError(f"softwet.reproduce.{name}.FIGURE", fig, f"a Figure named {name!r}")
+        raise ParameterError(f"{module}.FIGURE", fig, f"a Figure named {name!r}")
     return fig
 
 

@@ -1,0 +1,59 @@
+"""``softwet study transition-3d`` (issue 13): the cases (fast), then the quick study end to end
+(slow: python -m pytest -m slow)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from softwet.cli import main
+from softwet.reproduce import fig4, runner, transition3d
+from softwet.reproduce.base import RATIOS
+
+
+def test_the_plane_cases_are_fig4s_and_the_round_ones_differ_only_by_geometry():
+    for quick in (False, True):
+        mine = {c.name: c for c in transition3d.cases(quick)}
+        plane = {c.name: c for c in fig4.cases(quick)}
+        assert len(mine) == 2 * 2 * len(RATIOS) * len(fig4.LAMS)
+        for name, case in mine.items():
+            if "_axi_" in name:
+                twin = plane[name.replace("transition3d_", "fig4_").replace("_axi", "")]
+                extra = {"geometry": "axisymmetric"} | (
+                    {"until_lost": True} if "_nh" in name else {})
+                assert case.kwargs == twin.kwargs | extra and case.task == twin.task
+            else:
+                assert case == plane[name]       # shared with reproduce: computed once
+
+
+def test_young_angle_of_the_study_uses_the_area_prestretch():
+    assert transition3d.young(1.0, 1.0, "axisymmetric") == pytest.approx(21.06)
+    plane, axi = transition3d.young(3.0, 1.2, "plane"), transition3d.young(3.0, 1.2, "axisymmetric")
+    assert axi < plane                          # J = 1.44 > 1.2 raises gamma_SV - gamma_SL more
+
+
+def test_study_cli_help_and_unknown_study():
+    res = CliRunner().invoke(main, ["study", "--help"])
+    assert res.exit_code == 0 and "transition-3d" in res.output and "--resume" in res.output
+    assert CliRunner().invoke(main, ["study", "transition-2d"]).exit_code == 2
+    assert "transition-3d" in runner.STUDIES
+
+
+@pytest.mark.slow
+def test_study_transition_3d_quick(tmp_path: Path):
+    out = tmp_path / "study"
+    res = CliRunner().invoke(main, ["study", "transition-3d", "--quick", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    entry = json.loads((out / "checks.json").read_text())["figures"]["transition-3d"]
+    c = entry["checks"]
+    assert entry["status"] == "ok" and c["all_rigid_ok"]
+    for ext in ("png", "pdf", "nc"):
+        assert (out / f"transition-3d.{ext}").stat().st_size > 0
+    # a round drop is wetted more: Young's angle at J = lam_inf^2, and (lam_inf = 1, where both
+    # start at theta_Y^0) the doubled Laplace pressure lowers theta_L in the soft limit
+    for ratio in RATIOS:
+        tag = fig4.tag(ratio, 1.0)
+        assert c[f"{tag}_nh_axi_minus_plane_at_soft"] < 0
