@@ -145,15 +145,15 @@ class MacroSolver:
                                            f"way to {t1:.6g}", history) from err
         return its
 
-    def solve(self, ell_ec: float, homotopy: bool = True) -> int:
+    def solve(self, ell_ec: float, fallbacks: bool = True) -> int:
         """Converge at ``ell_ec`` on the current mesh; returns the Newton iterations spent.
 
         Newton from the current state first. If it fails: continuation in log(ell_ec) from the
         last converged softness; from the flat substrate (or if that fails too), a homotopy
         that starts at ELL_START with the symmetric Shuttleworth effect (stretch continuous),
-        ramps gamma_SV^1 to its value and then ell_ec to the target (not if ``homotopy`` is
-        false and a continuation was possible). Raises ConvergenceError when even the smallest
-        step fails.
+        ramps gamma_SV^1 to its value and then ell_ec to the target. ``fallbacks`` false: Newton
+        from the current state only (the caller continues itself, as ``chain(until_lost=True)``).
+        Raises ConvergenceError when even the smallest step fails.
         """
         self.model.set_contact_segments(*contact_neighbours(self.mesh))
         s = self.params.surface
@@ -164,6 +164,9 @@ class MacroSolver:
         try:
             return self._newton(ell_ec, DIRECT_JACOBIANS if can_continue else None).iterations
         except ConvergenceError as err:
+            if not fallbacks:
+                self.gf.vec.data = backup
+                raise
             first = err
 
         def set_ell(t: float) -> None:
@@ -174,11 +177,8 @@ class MacroSolver:
             try:
                 return self._continue(set_ell, math.log(self.ell_ec), math.log(ell_ec),
                                       "log ell_ec")
-            except ConvergenceError as err:
-                if not homotopy:
-                    raise ConvergenceError(f"no equilibrium at ell_ec = {ell_ec:.4g}: Newton "
-                                           f"failed ({first}) and the continuation too ({err})",
-                                           first.history + err.history) from err
+            except ConvergenceError:
+                pass
         # homotopy from the flat substrate
         self.model.G.Set(s.gamma_LV / ELL_START)
         self.model.homogeneous_state(self.gf)
@@ -303,15 +303,15 @@ class MacroSolver:
                 on_level(st)
         self.coarse = False
 
-    def step_to(self, ell_ec: float, homotopy: bool = True) -> LevelStats:
+    def step_to(self, ell_ec: float, fallbacks: bool = True) -> LevelStats:
         """Warm start: converge at ``ell_ec`` on the current mesh from the current state, then
         refine until the contact-line elements resolve ell_ec (RefineOptions.ell_resolution,
         up to max_levels); returns the step's statistics. ``result()`` then describes it.
-        ``homotopy``: as in ``solve``."""
+        ``fallbacks``: as in ``solve``."""
         ro = self.refine_opts
         t0 = time.perf_counter()
         angle = self.choose_angle_mode(ell_ec)
-        its = self.solve(ell_ec, homotopy)
+        its = self.solve(ell_ec, fallbacks)
         while (ro.ell_resolution > 0 and self.refinements < ro.max_levels
                and max(contact_neighbours(self.mesh)) * ro.ell_resolution > ell_ec):
             self.refine()
@@ -578,7 +578,7 @@ class MacroChain:
 
 
 #: halvings of a failed step in log ell_ec before a chain with ``until_lost`` ends there
-LOST_BISECTIONS = 3
+LOST_BISECTIONS = 6
 
 
 def chain(params: MacroParams | None = None, ell_ec_values: Sequence[float] | None = None,
@@ -588,10 +588,10 @@ def chain(params: MacroParams | None = None, ell_ec_values: Sequence[float] | No
     """Equilibria at ``ell_ec_values``: adaptive levels at the first, warm starts after it
     (MacroSolver.step_to: a point stiffer than the mesh resolves gets more levels).
 
-    A step that finds no equilibrium raises ConvergenceError, unless ``until_lost``: then the
-    step is halved in log ell_ec (LOST_BISECTIONS times) from the last converged state, the
-    chain follows the equilibrium as far as it gets and ends there, with ``lost_at`` the first
-    value without one (e.g. where Neumann's triangle at the tip closes, Upsilon_SV - Upsilon_SL
+    A step that finds no equilibrium raises ConvergenceError, unless ``until_lost``: then each
+    step is Newton from the last state, halved in log ell_ec (up to LOST_BISECTIONS times) where
+    it fails, so the chain follows the equilibrium as far as it gets and ends there, with
+    ``lost_at`` the first value without one (e.g. where Neumann's triangle at the tip closes, Upsilon_SV - Upsilon_SL
     -> gamma_LV, and the liquid angle goes to zero)."""
     params = (params or MacroParams()).with_(**changes) if changes else (params or MacroParams())
     values = list(ell_ec_values if ell_ec_values is not None else np.geomspace(1e-3, 1e2, 11))
@@ -602,8 +602,8 @@ def chain(params: MacroParams | None = None, ell_ec_values: Sequence[float] | No
     def step(k: int, ell: float, t0: float) -> MacroEquilibrium:
         if k == 0:
             solver.run_levels(ell)
-        else:   # until_lost: no restart from the flat substrate (it would find no other state)
-            solver.levels = [solver.step_to(ell, homotopy=not until_lost)]
+        else:   # until_lost: Newton only, the halving below is the continuation
+            solver.levels = [solver.step_to(ell, fallbacks=not until_lost)]
         res = solver.result(time.perf_counter() - t0)
         res._solver = None                    # the state moves on; keep the result detached
         return res
