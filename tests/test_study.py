@@ -57,3 +57,11 @@ def test_study_transition_3d_quick(tmp_path: Path):
     for ratio in RATIOS:
         tag = fig4.tag(ratio, 1.0)
         assert c[f"{tag}_nh_axi_minus_plane_at_soft"] < 0
+
+
+def test_the_soft_limit_pair_refuses_a_round_drop():
+    from softwet.compare import soft_limit_pair
+    from softwet.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="geometry"):
+        soft_limit_pair(geometry="axisymmetric")

@@ -11,6 +11,8 @@ from typing import Any
 
 import xarray as xr
 
+from softwet.errors import ParameterError
+
 #: the meso soft-limit drop on the NH's substrate: its domain does not grow with ell_ec
 #: (MeshOptions.domain_length = max(L_min r, r + L_ell ell_ec); L_ell must be > 0)
 _NO_ELL_GROWTH = 1e-9
@@ -30,6 +32,9 @@ def soft_limit_pair(ell_ec: float = 100.0, width: float = 8.0, levels: int = 8,
     """
     from softwet import macro, meso
 
+    if surface_kw.get("geometry", "plane") != "plane":
+        raise ParameterError("geometry", surface_kw["geometry"], "plane",
+                             "soft_limit_pair matches the meso domain to the plane NH substrate")
     t0 = time.perf_counter()
     nh = macro.equilibrium(macro.MacroParams(width=width, ell_ec=ell_ec).with_(**surface_kw),
                            macro.RefineOptions(levels=levels, ell_resolution=0.0)).summary()
