@@ -72,3 +72,14 @@ def test_chain_towards_stiffer_substrates_refines_and_matches_a_direct_solve():
     stiff = ch.points[-1]
     assert stiff.h_min < 2 * direct.h_min
     assert stiff.theta_L_deg == pytest.approx(direct.theta_L_deg, abs=2e-3)
+
+
+@pytest.mark.parametrize("lam_inf", [1.0, 1.2])
+def test_soft_limit_of_a_round_drop_is_neumann_at_the_tip(lam_inf):
+    """Issue 13: at the deepest level Neumann's balance of the local tensions holds within
+    1e-3 gamma_LV (measured 5e-8) and eq:mueq at the area stretch to the solver tolerance."""
+    res = equilibrium(ell_ec=100.0, lam_inf=lam_inf, geometry="axisymmetric")
+    assert res.neumann_residual < 1e-3
+    assert abs(res.mu_SL - res.mu_SV) < 1e-9
+    assert abs(res.theta_L_deg - res.theta_neumann_deg) < 0.01
+    assert abs(res.substrate_area_change) < 1e-8
