@@ -141,9 +141,9 @@ def test_chain(tmp_path) -> None:
 
     res = invoke("macro", "chain", "--ell-ec-start", "0.01", "--ell-ec-stop", "0.1", "--points",
                  "2", "--levels", "2", "--ell-resolution", "0", "--out", str(tmp_path / "c.nc"),
-                 "--plot", str(tmp_path / "c.png"))
+                 "--plot", str(tmp_path / "c.png"), "--until-lost")
     assert res.exit_code == 0, res.output
-    assert "theta_L" in res.stdout
+    assert "theta_L" in res.stdout and "no equilibrium" not in res.stdout  # nothing lost
     ds = read_netcdf(tmp_path / "c.nc")
     assert list(ds["ell_ec"].values) == pytest.approx([0.01, 0.1])
     theta = ds["theta_L_deg"].values

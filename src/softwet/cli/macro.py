@@ -117,10 +117,13 @@ def macro_equilibrium_cmd(out: Path | None, plot: Path | None, vtk: Path | None,
               help="last elastocapillary length [R]")
 @click.option("--points", type=click.IntRange(min=2), default=11, show_default=True,
               help="number of log-spaced values from start to stop")
+@click.option("--until-lost", is_flag=True,
+              help="end the chain where the equilibrium ends (e.g. theta_L -> 0 when the tip's "
+              "Neumann triangle closes) instead of failing there")
 @parameter_options(SURFACE, CHAIN_MODEL, REFINE, SOLVER)
 @output_options
-def macro_chain_cmd(ell_ec_start: float, ell_ec_stop: float, points: int, out: Path | None,
-                    plot: Path | None, **kw: Any) -> None:
+def macro_chain_cmd(ell_ec_start: float, ell_ec_stop: float, points: int, until_lost: bool,
+                    out: Path | None, plot: Path | None, **kw: Any) -> None:
     """Follow the stiffness: equilibria at log-spaced ell_ec, each started from the previous one.
 
     The refinement levels are run at the first value only; the later points reuse its mesh.
@@ -147,10 +150,12 @@ def macro_chain_cmd(ell_ec_start: float, ell_ec_stop: float, points: int, out: P
                             refresh=False)
             bar.update(1)
 
-        result = api.chain(ell_ec_values=values, on_point=on_point, **opts)
+        result = api.chain(ell_ec_values=values, on_point=on_point, until_lost=until_lost, **opts)
     with user_errors():
         ds = result.to_xarray()
         write_outputs(ds, out, plot, plot_macro_chain)
     click.echo(f"  {'ell_ec':>12} {'ell_ec / r':>12} {'theta_L [deg]':>14}")
     for p in result.points:
         click.echo(f"  {p.ell_ec:>12.5g} {p.ell_ec_over_r:>12.5g} {p.theta_L_deg:>14.7g}")
+    if result.lost_at is not None:
+        click.echo(f"  no equilibrium at ell_ec = {result.lost_at:.5g}: {result.lost_reason}")
