@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
 import pytest
 from click.testing import CliRunner, Result
 
@@ -145,9 +146,11 @@ def test_chain(tmp_path) -> None:
     assert res.exit_code == 0, res.output
     assert "theta_L" in res.stdout and "no equilibrium" not in res.stdout  # nothing lost
     ds = read_netcdf(tmp_path / "c.nc")
-    assert list(ds["ell_ec"].values) == pytest.approx([0.01, 0.1])
+    ell = ds["ell_ec"].values       # --until-lost may insert points where Newton needs them
+    assert ell[0] == pytest.approx(0.01) and ell[-1] == pytest.approx(0.1)
+    assert np.all(np.diff(ell) > 0)
     theta = ds["theta_L_deg"].values
-    assert theta[1] < theta[0]  # softer substrate, lower angle
+    assert np.all(np.diff(theta) < 0)  # softer substrate, lower angle
     assert (tmp_path / "c.png").stat().st_size > 1000
     plot_macro_chain(ds, tmp_path / "again.png")  # Young's angle from the file
     assert (tmp_path / "again.png").stat().st_size > 1000
