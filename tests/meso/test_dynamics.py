@@ -185,3 +185,53 @@ def test_periodic_bdf2_conserves_volume():
     assert st.steps > 10
     assert np.all(np.diff(hist[:, 1]) <= 1e-12 * abs(hist[0, 1]))
     assert np.abs(hist[:, 2] / hist[0, 2] - 1).max() < 1e-12
+
+
+@pytest.mark.parametrize("periodic", [False, True])
+def test_kept_factorisation_agrees_with_a_new_one_every_step_and_keeps_the_volume(periodic):
+    # the factorisation kept across steps (IDA's rule on cj) changes the Newton iterates only
+    # within the Newton tolerance: the runs agree to the integrator's tolerance, the volume stays
+    # exact and the energy decreases
+    d, _ = _system(periodic, 60, Kinetics(1.0, 1.0))
+    y0 = d.state(*_fields(d))
+    kept, hk = _run(d, y0.copy(), 20.0, rtol=1e-5, atol=1e-9)
+    new, hn = _run(d, y0.copy(), 20.0, rtol=1e-5, atol=1e-9, reuse_dcj=0.0)
+    assert kept.jacobians < 0.7 * kept.steps and new.jacobians >= new.steps
+    assert kept.newton_failures <= kept.steps
+    h = (kept.y - new.y)[_diff(d)]
+    assert np.abs(h).max() < 1e-4 * np.abs(new.y[_diff(d)]).max()  # 2e-6 measured
+    for hist in (hk, hn):
+        assert np.all(np.diff(hist[:, 1]) <= 1e-12 * abs(hist[0, 1]))
+        assert np.abs(hist[:, 2] / hist[0, 2] - 1).max() < 1e-12
+
+
+def test_resumed_state_refactorises_the_kept_matrix_bitwise():
+    # a checkpoint holds where the kept factorisation was computed (not the factorisation):
+    # a resumed state rebuilds it and takes the same steps
+    d, _ = _system(True, 60, Kinetics(1.0, 1.0))
+    opts = StepOptions(rtol=1e-4, atol=1e-8)
+    st = BDF2State(0.0, d.state(*_fields(d)), 1e-5)
+    bdf2(d, st, 2.0, opts, _diff(d), energy=d.free_energy)
+    assert st.jacobian_y is not None and st.lin is not None
+    copy = BDF2State(st.t, st.y.copy(), st.dt, [(t, v.copy()) for t, v in st.history],
+                     **{k: v for k, v in st.stats().items() if k not in ("t", "dt")})
+    copy.jacobian_y = st.jacobian_y.copy()
+    assert copy.lin is None
+    bdf2(d, st, 20.0, opts, _diff(d), energy=d.free_energy)
+    bdf2(d, copy, 20.0, opts, _diff(d), energy=d.free_energy)
+    assert np.array_equal(st.y, copy.y) and st.steps == copy.steps
+    assert copy.jacobians == st.jacobians  # the rebuilt matrix is not counted again
+
+
+def test_newton_stops_on_the_error_left_in_the_iterate():
+    # the test on rate / (1 - rate) |d| (IDA's) instead of |d| < 1e-3: about two iterations
+    # per new factorisation, and the solution within the tolerance of a tight Newton solve
+    d, _ = _system(False, 60, Kinetics(1.0, 1.0))
+    y0 = d.state(*_fields(d))
+    loose, _ = _run(d, y0.copy(), 20.0, rtol=1e-5, atol=1e-9, reuse_dcj=0.0)
+    tight, _ = _run(d, y0.copy(), 20.0, rtol=1e-5, atol=1e-9, reuse_dcj=0.0, newton_tol=1e-6,
+                    max_newton=20)
+    assert loose.newton_iterations <= 2.5 * (loose.steps + loose.rejected)
+    assert tight.newton_iterations > loose.newton_iterations
+    m = _diff(d)
+    assert np.abs(loose.y - tight.y)[m].max() < 1e-5 * np.abs(tight.y[m]).max()

@@ -106,21 +106,22 @@ class PeriodicLU:
         return out
 
 
-def _band(D: np.ndarray, U: np.ndarray, L: np.ndarray) -> np.ndarray:
-    """gbtrf storage (kl = ku = BAND) of the block-tridiagonal matrix with diagonal blocks D
-    (4, 4, m), upper blocks U (rows of node j, columns of node j + 1) and lower blocks L (rows
-    of j + 1, columns of j), (4, 4, m - 1)."""
-    m = D.shape[-1]
+def _band(S: np.ndarray) -> np.ndarray:
+    """gbtrf storage (kl = ku = BAND) of the block-tridiagonal matrix held in the segment
+    layout S (4, 12, m) of MesoDynamics._blocks: column c of node j of the matrix holds, from
+    row 4 (j - 1) on, the 12 entries S[c, :, j] (upper block of the element ending at j, the
+    diagonal block of j, the lower block of the element starting at j)."""
+    m = S.shape[-1]
     # ab is Fortran-ordered, as gbtrf wants it: built as its transpose, column NDYN j + c of ab
-    # at [j, c, :]; entry by entry (strided copies beat one fancy-indexed assignment here)
-    abt = np.zeros((m, NDYN, 3 * BAND + 1))
-    for r, c in zip(*np.nonzero(DIAG_PATTERN), strict=True):
-        abt[:, c, 2 * BAND + r - c] = D[r, c]
-    for r, c in zip(*np.nonzero(PATTERN), strict=True):
-        abt[1:, c, 2 * BAND - NDYN + r - c] = U[r, c]
-        abt[:-1, c, 2 * BAND + NDYN + r - c] = L[r, c]
-    ab = abt.reshape(NDYN * m, 3 * BAND + 1).T
-    return ab
+    # at [j, c, :], one block copy per column field; gbtrf does not read the first BAND rows
+    # (room for its fill-in), the rest of the band outside the segments is zeroed
+    abt = np.empty((m, NDYN, 3 * BAND + 1))
+    for c in range(NDYN):
+        lo = 2 * BAND - NDYN - c  # row of ab of the segment's first entry
+        abt[:, c, lo:lo + 3 * NDYN] = S[c].T
+        abt[:, c, BAND:lo] = 0.0
+        abt[:, c, lo + 3 * NDYN:] = 0.0
+    return abt.reshape(NDYN * m, 3 * BAND + 1).T
 
 
 class MesoDynamics:
@@ -244,17 +245,25 @@ class MesoDynamics:
         R[self.dirichlet] = y[self.dirichlet]
         return R
 
-    def _blocks(self, y: np.ndarray, cj: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _blocks(self, y: np.ndarray, cj: float
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """dF/dy + cj dF/dy' as node blocks, one array per entry: the diagonal blocks D
         (4, 4, n), and per element e (node a_e to node b_e) U (rows a, columns b) and L (rows b,
         columns a), (4, 4, ne). Only the structurally nonzero entries are written (_PATTERN).
-        Keeps the gradient for the residual at y."""
+        D, U, L are views of one array S (4, 12, slots) in the order of gbtrf's columns
+        (_band): S[c, 0:4, j] = U[:, c] of the element ending at slot j, S[c, 4:8, j] = D[:, c]
+        of node j, S[c, 8:12, j] = L[:, c] of the element starting at j; the slots are the
+        nodes and, on periodic domains, node 0 once more. Keeps the gradient for the residual
+        at y. Returns D, U, L, S."""
         f = self.split(y)
         G, Ke, hp = self.energy._hessian_parts(self.energy_state(y), self.par)
         self._kept_gradient = (y.copy(), self._nodal(G))
         z = self.kinetics.zeta
         ne = self.dx.size
-        U, L = np.zeros((NDYN, NDYN, ne)), np.zeros((NDYN, NDYN, ne))
+        S = np.zeros((NDYN, 3 * NDYN, self.n + int(self.periodic)))
+        D = S[:, NDYN:2 * NDYN, :self.n].transpose(1, 0, 2)
+        U = S[:, :NDYN, 1:].transpose(1, 0, 2)
+        L = S[:, 2 * NDYN:, :ne].transpose(1, 0, 2)
         Da, Db = np.empty((NDYN, NFIELD, ne)), np.empty((NDYN, NFIELD, ne))  # rows of a, of b
         # energy rows (node, field) -> dynamics rows: xi, u rows get H / zeta, p rows -H(h, .);
         # columns: (h, xi, u) -> (h, xi, v), v = u - u'_inf x
@@ -275,7 +284,6 @@ class MesoDynamics:
         Da[0, 0], Db[0, 0] = dQe[:, 0] * dp, -dQe[:, 1] * dp
         # nodal: mass terms, the algebraic p = dF/dh / w, the Winkler Hessian (xi, u rows);
         # then the elements' diagonal blocks at their two nodes
-        D = np.zeros((NDYN, NDYN, self.n))
         for k in range(3):
             D[k, k] = cj * self.w
         D[3, 3] = self.w
@@ -298,11 +306,11 @@ class MesoDynamics:
         else:
             D[0, 3, :-1] += Qe
             D[0, 3, 1:] += Qe
-        return D, U, L
+        return D, U, L, S
 
     def jacobian(self, y: np.ndarray, cj: float) -> sps.csc_matrix:
         """dF/dy + cj dF/dy' as a sparse matrix (its structure does not depend on y)."""
-        D, U, L = self._blocks(y, cj)
+        D, U, L, _ = self._blocks(y, cj)
         rows, cols, drow, ddiag = self._pattern
         vals = np.concatenate([D[DIAG_PATTERN].ravel(), U[PATTERN].ravel(), L[PATTERN].ravel()])
         vals[drow] = 0.0  # v = 0 rows: identity
@@ -332,13 +340,18 @@ class MesoDynamics:
         """dF/dy + cj dF/dy' assembled from the node blocks straight into gbtrf storage (kl =
         ku = BAND): ``(ab,)`` on open domains; on periodic ones ``(ab, a12, a21, a22)``, the
         chain of nodes 1 .. n-1 (elements 1 .. n-2) and its border node 0 (PeriodicLU)."""
-        D, up, lo = self._blocks(y, cj)
+        D, up, lo, S = self._blocks(y, cj)
         if self.periodic:
             if self.n < 3:
                 raise np.linalg.LinAlgError("a periodic Jacobian needs at least 3 nodes")
-            return (_band(D[..., 1:], up[..., 1:-1], lo[..., 1:-1]), (lo[..., 0], up[..., -1]),
-                    (up[..., 0], lo[..., -1]), D[..., 0])
-        ab = _band(D, up, lo)
+            border = ((lo[..., 0].copy(), up[..., -1].copy()), (up[..., 0].copy(),
+                      lo[..., -1].copy()), D[..., 0].copy())
+            # the chain is slots 1 .. n-1; node 0's rows in its first and last columns are the
+            # border's
+            S[:, :NDYN, 1] = 0.0
+            S[:, 2 * NDYN:, self.n - 1] = 0.0
+            return (_band(S[..., 1:self.n]), *border)
+        ab = _band(S)
         for r in self.dirichlet:  # v = 0 rows: identity
             j = np.arange(max(0, r - BAND), min(self.N, r + BAND + 1))
             ab[2 * BAND + r - j, j] = 0.0

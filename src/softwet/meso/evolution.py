@@ -33,18 +33,21 @@ IDA runs go from output time to output time: IDA is started afresh at each from 
 made consistent (softwet.meso.ida.consistent_state: p = dF/dh / w exactly; the fields are kept)
 with y' from initial_derivative, its first step the last full step before. The run is thus a
 deterministic function of the states at the output times, and those are what IDA's checkpoints
-hold. bdf2 runs are one step sequence, deterministic given the BDF2State (t, y, dt, history).
+hold. bdf2 runs are one step sequence, deterministic given the BDF2State (t, y, dt, history,
+the last error estimate, and the state and cj of the kept factorisation, which is recomputed).
 
 Output file (``out``) and checkpoints: softwet.meso.runfile. The final attributes hold the
 solver statistics ``stats_*`` (IDA: steps, residual_evaluations, jacobian_evaluations, restarts,
 seconds; bdf2: steps, rejected, rejected_energy, newton_iterations, jacobians, linear_solves,
-seconds), ``energy_increases``, ``status`` and ``stopped``.
+newton_failures, seconds and the step controller's last_error, jacobian_cj, jacobian_rate),
+``energy_increases``, ``status`` and ``stopped``.
 
 Checkpoints (``checkpoint``, default ``out + '.ckpt.npz'``; none without either): at most every
 ``checkpoint_every`` wall-clock seconds (bdf2: checked after each accepted step; IDA: at the
 first output time after the interval), after a failure or an interrupt (IDA: of the last output
 time, dropping the steps since), and at the end, an .npz is written atomically with the
-integrator's state (``integrator``; t, y, dt, bdf2's history, the counters by name), the index
+integrator's state (``integrator``; t, y, dt, bdf2's history and the state of its kept
+factorisation, the counters by name), the index
 of the next snapshot, the scalar rows of the recorded snapshots, the step history and the run's
 configuration (parameters, kinetics, initial condition, mesh, output times; without ``out``
 also the snapshot fields). ``resume=True`` checks the configuration (an error names what

@@ -8,10 +8,11 @@ failure) the file is rewritten atomically with the step history and the final at
 Variables: the fields FIELDS on (time, x), the scalars SCALARS on time (names and units of
 softwet.vocabulary) and the step history STEPS on ``step``.
 
-Checkpoints: an .npz written atomically with the integrator's state (t, y, dt, bdf2's history,
-the counters by name), the index of the next snapshot, the scalar rows of the recorded
-snapshots, the step history and the run's configuration (without an output file also the
-snapshot fields). ``load_checkpoint`` refuses a configuration that differs, naming what differs.
+Checkpoints: an .npz written atomically with the integrator's state (t, y, dt, bdf2's history
+and ``jacobian_y``, the state its kept factorisation was computed at, the counters by name), the
+index of the next snapshot, the scalar rows of the recorded snapshots, the step history and
+the run's configuration (without an output file also the snapshot fields). ``load_checkpoint``
+refuses a configuration that differs, naming what differs.
 """
 
 from __future__ import annotations
