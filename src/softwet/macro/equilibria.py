@@ -590,7 +590,8 @@ def chain(params: MacroParams | None = None, ell_ec_values: Sequence[float] | No
 
     A step that finds no equilibrium raises ConvergenceError, unless ``until_lost``: then each
     step is Newton from the last state, halved in log ell_ec (up to LOST_BISECTIONS times) where
-    it fails, so the chain follows the equilibrium as far as it gets and ends there, with
+    it fails (the intermediate values it converges at become points of the chain), so the
+    chain follows the equilibrium as far as it gets and ends there, with
     ``lost_at`` the first value without one (e.g. where Neumann's triangle at the tip closes,
     Upsilon_SV - Upsilon_SL -> gamma_LV, and the liquid angle goes to zero)."""
     params = (params or MacroParams()).with_(**changes) if changes else (params or MacroParams())
