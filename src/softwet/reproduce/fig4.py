@@ -40,6 +40,11 @@ NH_QUICK = [1e-2, 1e-1, 1.0, 10.0, 100.0]
 RIGID_TOL, RIGID_TOL_NH_QUICK = 0.1, 0.5
 #: NH - meso at the ends (deg): claims.md item 4 (rigid 0.1, soft 0.5); quick: 0.5 and 1
 AGREE_TOL = {False: (0.1, 0.5), True: (0.5, 1.0)}
+#: levels of the soft-limit pairs: at ell_ec = 100 theta_L changes by < 2e-5 deg, lam_SL and
+#: lam_SV by < 1e-6 and the ridge height by < 1e-6 R from level 9 to 13 (measured for ratio
+#: 1/3 and 3 at lam_inf = 1.2), while levels 10-13 would take three quarters of the time (the
+#: indicator refines the whole deforming surface there: 230k dofs at level 13)
+PAIR_LEVELS = 9
 #: "the prestretch-induced difference vanishes in the soft limit" (claims.md item 3), in deg
 PRESTRETCH_SOFT_SMALL = 0.25
 MODEL_STYLE = {"nh": {"color": "k", "ls": "none", "marker": "o", "ms": 4.5},
@@ -73,7 +78,7 @@ def cases(quick: bool) -> list[Any]:
                              "min_points": 30 if quick else 60, **kw}))
             out.append(Case(case_name(ratio, lam, "pair", quick),
                             "softwet.compare:soft_limit_pair",
-                            {"ell_ec": ELL_STOP, "levels": 5 if quick else 13, **kw}))
+                            {"ell_ec": ELL_STOP, "levels": 5 if quick else PAIR_LEVELS, **kw}))
     return out
 
 
