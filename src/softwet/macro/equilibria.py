@@ -591,8 +591,8 @@ def chain(params: MacroParams | None = None, ell_ec_values: Sequence[float] | No
     A step that finds no equilibrium raises ConvergenceError, unless ``until_lost``: then each
     step is Newton from the last state, halved in log ell_ec (up to LOST_BISECTIONS times) where
     it fails (the intermediate values it converges at become points of the chain), so the
-    chain follows the equilibrium as far as it gets and ends there, with
-    ``lost_at`` the first value without one (e.g. where Neumann's triangle at the tip closes,
+    chain follows the equilibrium as far as it gets and ends there, with ``lost_at`` the
+    nearest value tried without one (e.g. where Neumann's triangle at the tip closes,
     Upsilon_SV - Upsilon_SL -> gamma_LV, and the liquid angle goes to zero)."""
     params = (params or MacroParams()).with_(**changes) if changes else (params or MacroParams())
     values = list(ell_ec_values if ell_ec_values is not None else np.geomspace(1e-3, 1e2, 11))
@@ -625,7 +625,8 @@ def chain(params: MacroParams | None = None, ell_ec_values: Sequence[float] | No
                 record(step(k, target, time.perf_counter()))
             except ConvergenceError as err:   # InadmissibleError too: theta_L <= 0
                 state, solver.ell_ec, solver.converged = saved
-                lost = min(lost, target)
+                if abs(math.log(target / solver.ell_ec)) < abs(math.log(lost / solver.ell_ec)):
+                    lost = target                # the failure nearest the last equilibrium
                 if halvings == LOST_BISECTIONS or state.size != solver.gf.vec.size:
                     return MacroChain(points, lost_at=lost, lost_reason=str(err))
                 solver.gf.vec.FV().NumPy()[:] = state
