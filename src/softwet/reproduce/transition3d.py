@@ -83,11 +83,14 @@ def _checks(curves: dict[tuple, tuple], runs: dict[tuple, xr.Dataset], quick: bo
         t = f"{geometry}_{fig4.tag(ratio, lam)}_{model}"
         ty = young(ratio, lam, geometry)
         tol = fig4.RIGID_TOL_NH_QUICK if quick and model == "nh" else fig4.RIGID_TOL
+        early = bool(np.isfinite(_end(runs[(geometry, ratio, lam, model)])))
+        # the middle of the fall from Young's to the soft-limit angle (NaN if the curve ended
+        # before the soft limit: it has no soft-limit angle)
+        mid = float("nan") if early else fig4.crossing(x, th, (ty + th[-1]) / 2)
         c |= {f"{t}_theta_Y": ty, f"{t}_rigid_error": th[0] - ty,
               f"{t}_rigid_ok": bool(abs(th[0] - ty) < tol),
               f"{t}_ell_over_r_soft": x[-1], f"{t}_theta_soft": th[-1],
-              f"{t}_ended_early": bool(np.isfinite(_end(runs[(geometry, ratio, lam, model)]))),
-              f"{t}_mid_log_ell_over_r": fig4.crossing(x, th, (ty + th[-1]) / 2)}
+              f"{t}_ended_early": early, f"{t}_mid_log_ell_over_r": mid}
     for ratio in RATIOS:
         for lam in LAMS:
             for model in MODELS:
