@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import pytest
@@ -33,6 +34,10 @@ def test_young_angle_of_the_study_uses_the_area_prestretch():
     assert transition3d.young(1.0, 1.0, "axisymmetric") == pytest.approx(21.06)
     plane, axi = transition3d.young(3.0, 1.2, "plane"), transition3d.young(3.0, 1.2, "axisymmetric")
     assert axi < plane                          # J = 1.44 > 1.2 raises gamma_SV - gamma_SL more
+    # eq:Young with eq:rheology at J = 1.44: cos theta = cos theta_Y^0 + (gamma_SV1 - gamma_SL1) g(J)
+    J = 1.44
+    cos_theta = math.cos(math.radians(21.06)) + (1.0 - 1 / 3) * (J - 1 - math.log(J))
+    assert axi == pytest.approx(math.degrees(math.acos(cos_theta)), abs=1e-9)
 
 
 def test_study_cli_help_and_unknown_study():
