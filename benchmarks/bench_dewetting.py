@@ -225,6 +225,12 @@ def main() -> None:
                     f"{r['drops']} | {dh} | {r['volume_drift']:.0e} |")
                 res["ida"] = (r, h)
             print("\n".join(lines[-len(res):]), flush=True, file=sys.stderr)
+            for name, (r, _) in res.items():  # where the time goes, in seconds
+                if "assembly" in r:
+                    print(f"{name}: residuals {r['residual']:.1f} s ({r['counts']['residual']}), "
+                          f"Jacobian assembly {r['assembly']:.1f} s, factorisation "
+                          f"{r['linearize'] - r['assembly']:.1f} s ({r['jacobians']}), solves "
+                          f"{r['solve']:.1f} s ({r['counts']['solve']})", file=sys.stderr)
     print("\n".join(lines))
 
 

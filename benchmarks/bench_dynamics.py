@@ -66,7 +66,7 @@ def run_bdf2(d: MesoDynamics, y0: np.ndarray, rtol: float, with_p: bool) -> tupl
     for t in T_OUT:
         ys.append(bdf2(d, st, t, StepOptions(rtol=rtol), mask, energy=d.free_energy).y.copy())
     return ys, {"steps": st.steps, "rejected": st.rejected, "newton": st.newton_iterations,
-                "jac": st.linear_solves}
+                "jac": st.jacobians}
 
 
 def run_ida(d: MesoDynamics, y0: np.ndarray, rtol: float, how: tuple[str, bool]

@@ -25,9 +25,10 @@ energy increases (``attrs['energy_increases']``: steps raising F by more than
 ``step.energy_slack`` max(|F|, 1); 0 on the spreading runs of the tests). Both get the same
 system, Jacobian and ``step.rtol``, ``step.atol``, and leave the pressures out of the error test;
 IDA also takes ``step.dt_max`` (as its max_step), the other step options are bdf2's.
-Which one is faster depends on the number of output times (IDA is restarted at each,
-below): docs/benchmarks.md. bdf2 is the default: runs record many snapshots, and it never
-accepts an energy increase.
+bdf2 is the default: with 50 output times at the default tolerances it is as fast as IDA at
+equal error even without IDA's restarts (below), three times faster than IDA restarted, faster
+on periodic films (banded LU against SuperLU), and it never accepts an energy increase; IDA
+pays for tight tolerances, where its higher orders take fewer steps (docs/benchmarks.md).
 
 IDA runs go from output time to output time: IDA is started afresh at each from the state there,
 made consistent (softwet.meso.ida.consistent_state: p = dF/dh / w exactly; the fields are kept)
