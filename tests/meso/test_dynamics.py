@@ -78,9 +78,10 @@ def _run(d, y, t_end, **kw):
     return st, np.array(steps)
 
 
-def test_bdf2_conserves_volume_and_decreases_energy():
-    d, _ = _system(False, 60, Kinetics(1.0, 1.0))
-    st, hist = _run(d, d.state(*_fields(d)), 50.0, rtol=1e-4, atol=1e-8)
+@pytest.mark.parametrize("periodic, t_end", [(False, 50.0), (True, 20.0)])
+def test_bdf2_conserves_volume_and_decreases_energy(periodic, t_end):
+    d, _ = _system(periodic, 60, Kinetics(1.0, 1.0))
+    st, hist = _run(d, d.state(*_fields(d)), t_end, rtol=1e-4, atol=1e-8)
     assert st.steps > 10
     assert np.all(np.diff(hist[:, 1]) <= 1e-12 * abs(hist[0, 1]))
     assert np.abs(hist[:, 2] / hist[0, 2] - 1).max() < 1e-12
@@ -177,14 +178,6 @@ def test_residual_after_linearize_and_kept_energy_are_those_of_the_state():
     assert np.array_equal(d.residual(y2, yp), fresh.residual(y2, yp))
     assert d.free_energy(y) == fresh.free_energy(y)
     assert d.free_energy(y2) == fresh.free_energy(y2) != fresh.free_energy(y)
-
-
-def test_periodic_bdf2_conserves_volume():
-    d, _ = _system(True, 60, Kinetics(1.0, 1.0))
-    st, hist = _run(d, d.state(*_fields(d)), 20.0, rtol=1e-4, atol=1e-8)
-    assert st.steps > 10
-    assert np.all(np.diff(hist[:, 1]) <= 1e-12 * abs(hist[0, 1]))
-    assert np.abs(hist[:, 2] / hist[0, 2] - 1).max() < 1e-12
 
 
 @pytest.mark.parametrize("periodic", [False, True])
