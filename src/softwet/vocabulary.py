@@ -55,6 +55,9 @@ SHARED: tuple[Quantity, ...] = (
     _q("ell_ec", "elastocapillary length (gamma_LV / G, or sqrt(gamma_LV / kappa))", "length"),
     _q("ell_ec_over_r", "softness ell_ec / r"),
     _q("ridge_height", "height of the wetting ridge tip above the undeformed surface", "length"),
+    _q("apex_height", "height of the drop's apex (its highest liquid surface point) above the "
+       "undeformed substrate surface (meso: max(xi + h) - h_a, above the adsorption layer)",
+       "length"),
     _q("lam_SL", "surface stretch at the contact line, wetted side", "1"),
     _q("lam_SV", "surface stretch at the contact line, dry side", "1"),
     _q("mu_SL", "surface-chemical potential at the contact line, wetted side (eq:mu)", "tension"),

@@ -426,6 +426,8 @@ class MacroSolver:
             "theta_L_deg": q["theta_L_deg"], "theta_Y_inf_deg": prm.theta_Y_inf_deg,
             "theta_neumann_deg": q["theta_neumann_deg"], "r": r, "ell_ec": float(self.ell_ec),
             "ell_ec_over_r": q["ell_ec_over_r"], "ridge_height": q["ridge_height"],
+            # the circular cap on the chord between the ridge tips (without gravity)
+            "apex_height": q["ridge_height"] + float(geom.cap_height(0.0, r, th)),
             **{k: q[k] for k in ("lam_SL", "lam_SV", "mu_SL", "mu_SV", "Upsilon_SL",
                                  "Upsilon_SV", "phi_SL_deg", "phi_SV_deg")},
             "u_cl": float(np.interp(1.0, prof["X"], prof["u_rel"])),

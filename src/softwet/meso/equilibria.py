@@ -411,6 +411,8 @@ def result_from_state(state: State, mesh: MeshOptions) -> MesoEquilibrium:
                "theta_neumann_deg": contact.pop("theta_neumann_deg"), "r": r,
                "ell_ec": p.ell_ec, "ell_ec_over_r": p.ell_ec / r,
                "ridge_height": angle["ridge_height"], **contact, "u_cl": u_cl,
+               # the liquid surface xi + h above the undeformed surface, less the adsorption layer
+               "apex_height": float(np.max(xi + h)) - p.h_a,
                "energy": sum(parts.values()) - e_flat,
                "volume": float(np.trapezoid(h - p.h_a, x) if w is None else np.sum(w * hx)),
                "pressure": float(z[pr.N]),
