@@ -1,0 +1,199 @@
+"""The rigid-substrate sessile drop with gravity: the Young-Laplace oracle (issue 14).
+
+Independent of both models: the free surface of a drop on a flat rigid substrate solves the
+Young-Laplace equation with hydrostatic pressure, gamma_LV kappa = p_0 + rho g zeta (zeta the
+depth below the apex, kappa the total curvature), and meets the substrate at the angle theta.
+It is integrated by shooting from the apex in the arclength parametrisation s, with phi the
+angle of the tangent against the horizontal, in units gamma_LV = 1 and rho g / gamma_LV = Bo
+(lengths in the unit of the Bond number, l_c = Bo^(-1/2)):
+
+    dx/ds = cos phi,  dzeta/ds = sin phi,
+    dphi/ds = c b + Bo zeta - (c - 1) sin(phi) / x,      c = 1 (plane), 2 (around an axis),
+
+from x = zeta = phi = 0 with the apex curvature b (one principal curvature in the plane, two
+equal ones on the axis, where sin(phi)/x -> dphi/ds gives dphi/ds = b + Bo zeta / 2). The
+surface reaches the substrate where phi = theta: there x is the half-width r and zeta the apex
+height H. A root finder in log b meets a given half-width or volume. At Bo = 0 this is the
+circular cap (softwet.physics.geometry: cap_volume, cap_height); large plane drops flatten to
+H = 2 l_c sin(theta / 2) (the first integral of the plane equation), puddles around an axis too
+up to O(l_c / r). The vertical force balance of the drop, (p_0 + Bo H) A_base = Bo V +
+sin(theta) L_cl (pressure on the wetted base against weight and the contact-line pull, L_cl = 2
+or 2 pi r), holds to the integration tolerance (``SessileDrop.vertical_forces``).
+
+    >>> drop = sessile_drop(60.0, bond=1.0, geometry="plane", half_width=1.0)
+    >>> drop.apex_height, drop.volume, drop.x, drop.z   # z: height above the substrate
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from softwet.errors import ParameterError
+from softwet.physics import Geometry
+from softwet.physics import geometry as _geometry
+
+#: relative and absolute tolerance of the shooting integration (DOP853)
+RTOL, ATOL = 1e-11, 1e-14
+#: the root in log b: brentq's tolerance
+XTOL = 1e-13
+
+
+@dataclass(frozen=True)
+class SessileDrop:
+    """A rigid-substrate sessile drop (lengths in the unit of ``bond``; gamma_LV = 1).
+
+    ``x``, ``z``: the free surface from the apex (x = 0) to the contact line (x = half_width),
+    z its height above the substrate; ``volume`` is the area of the whole drop in the plane
+    geometry (both halves), the volume of revolution around an axis; ``pressure`` the Laplace
+    pressure at the apex, p_0 = c b (c = 1 in the plane, 2 around an axis).
+    """
+
+    theta_deg: float
+    bond: float
+    geometry: str
+    half_width: float
+    apex_height: float
+    volume: float
+    apex_curvature: float
+    pressure: float
+    x: np.ndarray
+    z: np.ndarray
+
+    @property
+    def capillary_length(self) -> float:
+        """l_c = sqrt(gamma_LV / (rho g)) = Bo^(-1/2) (inf without gravity)."""
+        return math.inf if self.bond == 0 else self.bond ** -0.5
+
+    def vertical_forces(self) -> dict[str, float]:
+        """The vertical forces on the drop: the pressure on the wetted base, (p_0 + Bo H)
+        A_base, against the weight Bo V and the contact-line pull sin(theta) L_cl. Their
+        balance ``residual`` = pressure - weight - pull is zero for an exact solution."""
+        theta = math.radians(self.theta_deg)
+        r = self.half_width
+        plane = self.geometry == "plane"
+        base, line = (2 * r, 2.0) if plane else (math.pi * r**2, 2 * math.pi * r)
+        p = (self.pressure + self.bond * self.apex_height) * base
+        weight, pull = self.bond * self.volume, math.sin(theta) * line
+        return {"pressure": p, "weight": weight, "pull": pull, "residual": p - weight - pull}
+
+
+def _rhs(c: int, b: float, bond: float):
+    def f(s: float, y: np.ndarray) -> list[float]:
+        x, zeta, phi, _ = y
+        k = c * b + bond * zeta
+        if c == 2:  # the second curvature sin(phi)/x; on the axis its limit dphi/ds
+            dphi = k - math.sin(phi) / x if x > 0 else k / 2
+            dq = 2 * math.pi * x * zeta * math.cos(phi)
+        else:
+            dphi = k
+            dq = zeta * math.cos(phi)
+        return [math.cos(phi), math.sin(phi), dphi, dq]
+    return f
+
+
+def shoot(apex_curvature: float, bond: float, geometry: str | Geometry, *,
+          angle: float | None = None, depth: float | None = None, dense: bool = False) -> Any:
+    """Integrate the Young-Laplace profile from the apex with curvature ``apex_curvature`` until
+    the tangent angle reaches ``angle`` (rad) or the depth below the apex reaches ``depth``
+    (whichever comes first; phi = pi ends it otherwise). Returns the solve_ivp solution; its
+    last state is (x, zeta, phi, Q), Q = int zeta dx in the plane, int zeta 2 pi x dx around an
+    axis (the volume then follows from the half-width and height)."""
+    from scipy.integrate import solve_ivp
+
+    geom = _geometry(geometry)
+    c = 1 if geom.mirrored else 2
+    b = float(apex_curvature)
+    events = []
+
+    def stop(target: float, i: int):
+        def ev(s: float, y: np.ndarray) -> float:
+            return y[i] - target
+        ev.terminal, ev.direction = True, 1
+        return ev
+
+    events.append(stop(math.pi if angle is None else min(angle, math.pi), 2))
+    if depth is not None:
+        events.append(stop(depth, 1))
+    # dphi/ds >= b on the way (curvature and depth only grow): s <= pi / b
+    s_max = 2 * math.pi / b
+    sol = solve_ivp(_rhs(c, b, float(bond)), (0.0, s_max), [0.0, 0.0, 0.0, 0.0],
+                    method="DOP853", rtol=RTOL, atol=ATOL, events=events, dense_output=dense)
+    if sol.status != 1:
+        raise RuntimeError(f"the Young-Laplace profile did not reach its end: {sol.message}")
+    return sol
+
+
+def _measure(drop_x: float, zeta: float, q: float, plane: bool) -> float:
+    """The drop's volume from its half-width r, height H and Q (see ``shoot``)."""
+    if plane:
+        return 2 * (drop_x * zeta - q)
+    return math.pi * drop_x**2 * zeta - q
+
+
+def _end(b: float, bond: float, geom: Geometry, theta: float) -> tuple[float, float, float]:
+    sol = shoot(b, bond, geom, angle=theta)
+    x, zeta, _, q = sol.y[:, -1]
+    return x, zeta, _measure(x, zeta, q, geom.mirrored)
+
+
+def sessile_drop(theta_deg: float, bond: float, geometry: str | Geometry = "plane",
+                 half_width: float | None = None, volume: float | None = None,
+                 points: int = 201) -> SessileDrop:
+    """The rigid-substrate sessile drop at contact angle ``theta_deg`` and Bond number ``bond``
+    (rho g L^2 / gamma_LV, L the length unit), given its ``half_width`` (default 1) or its
+    ``volume`` (area of the whole drop in the plane geometry). ``points`` samples of the free
+    surface, uniform in arclength, are returned as x, z."""
+    from scipy.optimize import brentq
+
+    geom = _geometry(geometry)
+    if not 0 < theta_deg < 180:
+        raise ParameterError("theta_deg", theta_deg, "0 < theta_deg < 180")
+    if not (bond >= 0 and math.isfinite(bond)):
+        raise ParameterError("bond", bond, "a finite bond >= 0")
+    if half_width is not None and volume is not None:
+        raise ParameterError("volume", volume, "None when half_width is given",
+                             "the drop is fixed by one of them")
+    for name, value in (("half_width", half_width), ("volume", volume)):
+        if value is not None and not (value > 0 and math.isfinite(value)):
+            raise ParameterError(name, value, f"a finite {name} > 0")
+    if points < 2:
+        raise ParameterError("points", points, "points >= 2")
+    theta = math.radians(theta_deg)
+    if volume is None:
+        target, which = (1.0 if half_width is None else float(half_width)), 0
+        r0 = target
+    else:
+        target, which = float(volume), 2
+        r0 = geom.cap_half_width(target, theta)
+    # without gravity the apex curvature is sin(theta) / r0 (the circular cap); gravity at the
+    # same b makes the drop narrower and smaller, so the root lies below: bracket it downwards
+    b_hi = math.sin(theta) / r0
+
+    def g(logb: float) -> float:
+        return math.log(_end(math.exp(logb), bond, geom, theta)[which] / target)
+
+    hi = math.log(b_hi)
+    g_hi = g(hi)
+    if g_hi >= 0:  # Bo = 0 (to round-off): the cap itself
+        logb = hi
+    else:
+        lo, g_lo = hi, g_hi
+        while g_lo < 0:
+            hi, lo = lo, lo - 2.0
+            g_lo = g(lo)
+            if lo < -800:
+                raise RuntimeError("no apex curvature found for this sessile drop")
+        logb = brentq(g, lo, hi, xtol=XTOL, rtol=4 * np.finfo(float).eps)
+    b = math.exp(logb)
+    sol = shoot(b, bond, geom, angle=theta, dense=True)
+    r, H, q = sol.y[0, -1], sol.y[1, -1], sol.y[3, -1]
+    s = np.linspace(0.0, sol.t[-1], points)
+    prof = sol.sol(s)
+    return SessileDrop(theta_deg=float(theta_deg), bond=float(bond), geometry=geom.name,
+                       half_width=float(r), apex_height=float(H),
+                       volume=float(_measure(r, H, q, geom.mirrored)), apex_curvature=b,
+                       pressure=(1 if geom.mirrored else 2) * b, x=prof[0], z=H - prof[1])
