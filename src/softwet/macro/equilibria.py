@@ -19,14 +19,14 @@ import numpy as np
 import xarray as xr
 
 from softwet.errors import ConvergenceError, ParameterError
-from softwet.macro.mesh import contact_neighbours, min_element_size, structured_mesh, top_nodes
+from softwet.macro.mesh import contact_neighbours, min_element_size, top_nodes
 from softwet.macro.model import MacroModel
 from softwet.macro.params import NEWTON, MacroParams, RefineOptions
 from softwet.macro.refine import (
     contact_line_elements,
-    grade_towards_contact_lines,
     indicators,
     refine,
+    start_mesh,
     symmetrise,
 )
 from softwet.macro.solver import newton
@@ -73,17 +73,8 @@ class MacroSolver:
     def __init__(self, params: MacroParams, refine_opts: RefineOptions | None = None,
                  newton_opts: NewtonOptions | None = None) -> None:
         refine_opts, newton_opts = _options(refine_opts, newton_opts)
-        refine_opts.check_resolution(params.width)
         self.params, self.refine_opts, self.newton_opts = params, refine_opts, newton_opts
-        # the plane's full width, or twice the radius around an axis, at the same element size
-        extent = 2 * params.geom.substrate_extent(params.width)
-        ro = refine_opts
-        nx = ro.nx_far if ro.grade > 0 else ro.nx
-        self.mesh = structured_mesh(extent, params.depth, round(nx * extent / params.width),
-                                    params.full_domain)
-        if ro.grade > 0:
-            grade_towards_contact_lines(self.mesh, ro.grade, params.width / ro.nx,
-                                        params.full_domain)
+        self.mesh = start_mesh(params, refine_opts)   # checks the resolution first
         self.model = MacroModel(self.mesh, params)
         self.enriched = MacroModel(self.mesh, params, order=3)
         self.gf = ng.GridFunction(self.model.fes, autoupdate=True)

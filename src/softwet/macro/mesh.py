@@ -1,9 +1,11 @@
-"""Structured start mesh of the reference substrate and mesh queries (sec:twomodels).
+"""Start mesh of the reference substrate and mesh queries (sec:twomodels).
 
 The substrate X in [-W/2, W/2] (or [0, W/2] for the mirror-symmetric half), Y in [-H, 0] is cut
-into squares of side about W / nx, each split into two triangles with mirror-symmetric diagonals,
-so that the half and the full domain carry the same elements. The contact lines X = +-R are
-vertices, named ``clR`` / ``clL`` (points), and the top is split into ``wet`` (|X| < R) and ``dry``.
+into the rectangles of a tensor-product grid (``grid.py``: the paper's squares of side about
+W / nx, or a grid graded in x for thin layers and wide substrates), each split into two
+triangles with mirror-symmetric diagonals, so that the half and the full domain carry the same
+elements. The contact lines X = +-R are vertices, named ``clR`` / ``clL`` (points), and the top
+is split into ``wet`` (|X| < R) and ``dry``.
 """
 
 from __future__ import annotations
@@ -13,23 +15,31 @@ import numpy as np
 from netgen.meshing import Element0D, Element1D, Element2D, FaceDescriptor, MeshPoint, Pnt
 from netgen.meshing import Mesh as NGMesh
 
+from softwet.macro.grid import start_grid, uniform_nodes
+
 BOUNDARIES = ("bottom", "side", "axis", "wet", "dry")
 
 
-def _axis_grid(R: float, half_width: float, h: float) -> np.ndarray:
-    """Nodes 0..half_width, uniform on [0, R] and on [R, W/2], with R a node."""
-    n1 = max(1, round(R / h))
-    n2 = max(1, round((half_width - R) / h))
-    return np.concatenate([np.linspace(0, R, n1 + 1), np.linspace(R, half_width, n2 + 1)[1:]])
-
-
 def structured_mesh(width: float, depth: float, nx: int, full_domain: bool, R: float = 1.0) -> ng.Mesh:
-    """Triangulated squares of side ~ width / nx; see the module docstring for the names."""
+    """Triangulated squares of side ~ width / nx (the paper's start mesh)."""
     h = width / nx
-    xr = _axis_grid(R, width / 2, h)
+    ys = np.linspace(-depth, 0.0, max(1, round(depth / h)) + 1)
+    return tensor_mesh(uniform_nodes(R, width / 2, h), ys, full_domain, R)
+
+
+def layer_mesh(extent: float, width: float, depth: float, nx: int, full_domain: bool,
+               layer_elements: int, aspect: float, R: float = 1.0) -> ng.Mesh:
+    """The start mesh of grid.start_grid: the paper's squares where they resolve the layer
+    and the drop (identical to ``structured_mesh``), else the grid graded in x."""
+    xr, ys = start_grid(extent, width, depth, nx, layer_elements, aspect, R)
+    return tensor_mesh(xr, ys, full_domain, R)
+
+
+def tensor_mesh(xr: np.ndarray, ys: np.ndarray, full_domain: bool, R: float = 1.0) -> ng.Mesh:
+    """Triangulated rectangles of the grid xr (0..W/2, R a node) x ys (-H..0); see the module
+    docstring for the names."""
     xs = np.concatenate([-xr[:0:-1], xr]) if full_domain else xr
-    ny = max(1, round(depth / h))
-    ys = np.linspace(-depth, 0.0, ny + 1)
+    ny = len(ys) - 1
     m = NGMesh(dim=2)
     pid = {}
     for j, yy in enumerate(ys):

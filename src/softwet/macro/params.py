@@ -142,6 +142,11 @@ class RefineOptions:
                              "hold the angle and are followed by such a level, without solving "
                              "on them (they only build the mesh; off: solve and mark by the "
                              "indicator, which selects the same elements)")
+    layer_elements: int = param(4, "start-mesh elements across the depth at least: a thinner "
+                                "layer (or a substrate wider than 8R) gets a start mesh graded "
+                                "in x (docs/macro.md, Thin layers)", lo=1, hi=64)
+    aspect: float = param(4.0, "longest start-mesh elements at the contact line of a thin layer, "
+                          "in units of their height (depth / LAYER_ELEMENTS)", lo=1, hi=64)
 
     def __post_init__(self) -> None:
         check(self)
@@ -149,11 +154,38 @@ class RefineOptions:
             raise ParameterError("max_levels", self.max_levels,
                                  f"an integer >= levels = {self.levels}")
 
-    def check_resolution(self, width: float) -> None:
-        """Refuse a level count that cannot reach ``min_element``."""
+    def check_resolution(self, width: float, depth: float | None = None,
+                         extent: float | None = None, full_domain: bool = False) -> None:
+        """Refuse a level count that cannot reach ``min_element`` from the start mesh's
+        contact-line elements, a layer too thin for a start mesh of at most
+        grid.MAX_START_ELEMENTS triangles, and ``grade`` on a thin or wide substrate (its start
+        mesh is graded already). ``extent``: the mesh's full extent (default ``width``; twice
+        the radius around an axis); ``depth`` None: the paper's uniform squares."""
+        from softwet.macro import grid
+
+        h0 = width / self.nx
+        if depth is not None:
+            extent = width if extent is None else extent
+            uniform = grid.is_uniform(width, depth, self.nx, self.layer_elements, self.aspect)
+            if self.grade > 0 and not uniform:
+                raise ParameterError("grade", self.grade, "0 for this substrate",
+                                     f"depth {depth:g} R and width {width:g} R get a start mesh "
+                                     "graded in x already (thin layer or wider than "
+                                     f"{grid.REFERENCE_WIDTH:g} R)")
+            n = grid.start_elements(extent, width, depth, self.nx, self.layer_elements,
+                                    self.aspect, full_domain)
+            if n > grid.MAX_START_ELEMENTS:
+                d_min = grid.min_depth(extent, width, self.nx, self.layer_elements, self.aspect,
+                                       full_domain)
+                raise ParameterError("depth", depth, f"depth >= {d_min:.3g} R at width "
+                                     f"{width:g} R",
+                                     f"its start mesh would need {n} elements (at most "
+                                     f"{grid.MAX_START_ELEMENTS}: a narrower substrate, fewer "
+                                     "--layer-elements or a larger --aspect allow thinner "
+                                     "layers)")
+            h0 = grid.contact_element(width, depth, self.nx, self.layer_elements, self.aspect)
         if self.min_element is None:
             return
-        h0 = width / self.nx
         need = max(0, math.ceil(math.log2(h0 / self.min_element) - 1e-9))
         if self.levels < need:
             raise ParameterError("levels", self.levels, f"levels >= {need}",

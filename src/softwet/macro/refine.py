@@ -13,8 +13,9 @@ from __future__ import annotations
 import ngsolve as ng
 import numpy as np
 
-from softwet.macro.mesh import element_vertices, vertices
+from softwet.macro.mesh import element_vertices, layer_mesh, structured_mesh, vertices
 from softwet.macro.model import MacroModel
+from softwet.macro.params import MacroParams, RefineOptions
 
 
 def h1_embed(lo: np.ndarray, hi: np.ndarray, nv: int, order: int) -> None:
@@ -110,3 +111,19 @@ def grade_towards_contact_lines(mesh: ng.Mesh, grade: float, h_cl: float, full_d
         mesh.SetRefinementFlags((mark > 0).tolist())
         mesh.Refine()
     raise RuntimeError("grading the start mesh did not terminate")
+
+
+def start_mesh(params: MacroParams, ro: RefineOptions) -> ng.Mesh:
+    """The level-0 mesh: the paper's uniform squares (optionally graded towards the contact lines,
+    ``ro.grade``), or, for a thin layer or a substrate wider than 8R, the tensor grid graded in
+    x of ``grid.start_grid``. Checks first (RefineOptions.check_resolution)."""
+    # the plane's full width, or twice the radius around an axis, at the same element size
+    extent = 2 * params.geom.substrate_extent(params.width)
+    ro.check_resolution(params.width, params.depth, extent, params.full_domain)
+    if ro.grade > 0:
+        mesh = structured_mesh(extent, params.depth, round(ro.nx_far * extent / params.width),
+                               params.full_domain)
+        grade_towards_contact_lines(mesh, ro.grade, params.width / ro.nx, params.full_domain)
+        return mesh
+    return layer_mesh(extent, params.width, params.depth, ro.nx, params.full_domain,
+                      ro.layer_elements, ro.aspect)

@@ -1,0 +1,121 @@
+"""Node coordinates of the neo-Hookean start mesh (numpy only: no NGSolve, so that the
+parameter checks can use it without loading it; sec:twomodels, issue 14).
+
+The start mesh is a tensor-product grid: x nodes on [0, W/2] (the half domain; the full domain
+mirrors them), y nodes on [-H, 0], every rectangle cut into two triangles (``mesh.py``).
+
+* The paper's substrate (``uniform``): squares of side h = W / nx, the contact line X = R a node.
+  It is kept, node for node, wherever it resolves the layer and the drop.
+* A thin layer (fewer than ``layer_elements`` squares across the depth H) or a substrate wider
+  than the paper's 8R (squares larger than 8R / nx at the drop) gets a grid graded in x
+  (``graded``): ``layer_elements`` uniform rows across H (at least), elements at the contact
+  line of length h_cl = min(h, 8R / nx, aspect H / layer_elements) (so no longer than
+  ``aspect`` times their height there), growing by ``GROWTH`` per element away from it, up to
+  the far-field W / nx. A thin incompressible layer deforms only within a few H of the contact
+  line (its compliance H^3 k^2 / (3G) vanishes for long waves, macro/linear.py), so the
+  far field can be coarse; the refinement (``refine.py``) resolves the rest.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+#: the paper's substrate width (8R, 48 elements): wider substrates keep its element size 8R / nx
+#: at the drop and coarsen away from it
+REFERENCE_WIDTH = 8.0
+#: ratio of neighbouring element lengths in x on a graded start grid (smooth enough that the
+#: P2 interpolation error does not jump between columns; 1.25 measured, docs/macro.md)
+GROWTH = 1.25
+#: most start elements (triangles, whole substrate) a thin layer may need; beyond it the depth
+#: (or the width) is refused instead of building a mesh that cannot be solved in reasonable time
+MAX_START_ELEMENTS = 40000
+
+
+def uniform_nodes(R: float, half_width: float, h: float) -> np.ndarray:
+    """Nodes 0..half_width, uniform on [0, R] and on [R, W/2], with R a node (the paper's)."""
+    n1 = max(1, round(R / h))
+    n2 = max(1, round((half_width - R) / h))
+    return np.concatenate([np.linspace(0, R, n1 + 1), np.linspace(R, half_width, n2 + 1)[1:]])
+
+
+def graded_sizes(length: float, h_cl: float, h_far: float, growth: float = GROWTH) -> np.ndarray:
+    """Element lengths from the contact line outwards over ``length``: h_cl growing by
+    ``growth`` per element up to h_far, as many as bring the sum nearest to ``length``, all
+    scaled by one factor so that they fill it exactly (the factor is within 1 +- h_far /
+    (2 length) of 1, and is 1 for the uniform case h_cl = h_far = length / n)."""
+    sizes = [min(h_cl, h_far)]
+    total, s = sizes[0], h_cl
+    while total < length * (1 - 1e-12):
+        s *= growth
+        nxt = min(s, h_far)
+        if total + nxt - length > length - total:   # stopping here is nearer to the length
+            break
+        sizes.append(nxt)
+        total += nxt
+    return np.array(sizes) * (length / total)
+
+
+def graded_nodes(R: float, half_width: float, h_cl: float, h_far: float) -> np.ndarray:
+    """Nodes 0..half_width with R a node, h_cl at R growing towards both ends (graded_sizes)."""
+    inner = R - np.concatenate([[0.0], np.cumsum(graded_sizes(R, h_cl, h_far))])
+    outer = R + np.concatenate([[0.0], np.cumsum(graded_sizes(half_width - R, h_cl, h_far))])
+    inner[-1], outer[-1] = 0.0, half_width        # the ends exactly, not up to round-off
+    return np.concatenate([inner[::-1], outer[1:]])
+
+
+def contact_element(width: float, depth: float, nx: int, layer_elements: int,
+                    aspect: float) -> float:
+    """Length h_cl of the start elements at the contact line (see the module docstring)."""
+    h = width / nx
+    return min(h, REFERENCE_WIDTH / nx, aspect * depth / layer_elements)
+
+
+def is_uniform(width: float, depth: float, nx: int, layer_elements: int, aspect: float) -> bool:
+    """Whether the paper's uniform squares resolve this substrate (then they are kept)."""
+    h = width / nx
+    return (contact_element(width, depth, nx, layer_elements, aspect) == h
+            and max(1, round(depth / h)) >= layer_elements)
+
+
+def start_grid(extent: float, width: float, depth: float, nx: int, layer_elements: int,
+               aspect: float, R: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """x nodes on [0, extent / 2] and y nodes on [-depth, 0] of the start mesh.
+
+    ``extent`` is the full extent of the mesh (the plane's width, twice the radius around an
+    axis), ``width`` the substrate parameter whose nx elements set h = width / nx.
+    """
+    h = width / nx
+    if is_uniform(width, depth, nx, layer_elements, aspect):
+        xr = uniform_nodes(R, extent / 2, h)
+        ny = max(1, round(depth / h))
+    else:
+        h_cl = contact_element(width, depth, nx, layer_elements, aspect)
+        xr = graded_nodes(R, extent / 2, h_cl, h)
+        ny = max(layer_elements, round(depth / h_cl))
+    return xr, np.linspace(-depth, 0.0, ny + 1)
+
+
+def start_elements(extent: float, width: float, depth: float, nx: int, layer_elements: int,
+                   aspect: float, full_domain: bool) -> int:
+    """Number of triangles of the start mesh."""
+    xr, ys = start_grid(extent, width, depth, nx, layer_elements, aspect)
+    return 2 * (len(xr) - 1) * (len(ys) - 1) * (2 if full_domain else 1)
+
+
+def min_depth(extent: float, width: float, nx: int, layer_elements: int, aspect: float,
+              full_domain: bool, max_elements: int = MAX_START_ELEMENTS) -> float:
+    """Smallest depth whose start mesh has at most ``max_elements`` triangles (bisection in
+    log depth; the count falls with the depth's growth, up to the rounding of the rows)."""
+    def fits(d: float) -> bool:
+        return start_elements(extent, width, d, nx, layer_elements, aspect,
+                              full_domain) <= max_elements
+
+    lo, hi = 1e-9, max(width, 1.0)
+    if fits(lo):
+        return lo
+    for _ in range(60):
+        mid = math.sqrt(lo * hi)
+        lo, hi = (lo, mid) if fits(mid) else (mid, hi)
+    return hi
