@@ -40,9 +40,17 @@ class MacroParams:
         None, "fix the liquid angle [deg] instead of mu_SV = mu_SL (eq:mueq); needed with "
         "constant surface energies", lo=0, hi=180, lo_open=True, hi_open=True)
     geometry: str = param("plane", "geometry of the drop", choices=tuple(GEOMETRIES))
+    bond: float = param(0.0, "Bond number rho g R^2 / gamma_LV of the drop (0: no gravity); its "
+                        "free surface solves Young-Laplace with hydrostatic pressure "
+                        "(docs/macro.md, Gravity)", lo=0, hi=100,
+                        why="the drop-shape solver (macro/drop.py) is tested up to r / l_c = 10")
 
     def __post_init__(self) -> None:
         check(self)
+        if self.bond > 0 and self.full_domain:
+            raise ParameterError("full_domain", True, "False when bond > 0", "the drop under "
+                                 "gravity is solved on the mirror-symmetric half only "
+                                 "(docs/macro.md, Gravity)")
         if self.full_domain and not self.geom.mirrored:
             raise ParameterError("full_domain", True, "False for the geometry "
                                  f"{self.geometry!r}", "its domain is bounded by the axis")
@@ -92,7 +100,7 @@ class MacroParams:
                 "theta_Y0": s.theta_Y0_deg, "lam_inf": s.lam_inf, "ell_ec": self.ell_ec,
                 "G": self.G, "width": self.width, "depth": self.depth,
                 "full_domain": self.full_domain, "prescribed_angle": self.prescribed_angle,
-                "geometry": self.geometry}
+                "geometry": self.geometry, "bond": self.bond}
 
 
 @dataclass(frozen=True)
