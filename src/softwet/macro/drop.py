@@ -58,8 +58,10 @@ class DropShape:
 
     ``apex_height``: H, the apex above the contact-line height; ``volume``: the liquid above the
     contact-line level (both halves in the plane: an area; around an axis: the volume of
-    revolution); ``p_cl``: the pressure at the contact-line height; ``x``, ``z``: the surface
-    from the apex (x = 0) to the contact line (x = r), z the depth below the apex.
+    revolution); ``lv_area``: the liquid-vapour surface (a length in the plane); ``z_moment``:
+    int z dV over that liquid (for its potential energy); ``p_cl``: the pressure at the
+    contact-line height; ``x``, ``z``: the surface from the apex (x = 0) to the contact line
+    (x = r), z the depth below the apex.
     """
 
     theta: float
@@ -70,6 +72,8 @@ class DropShape:
     p_cl: float
     apex_height: float
     volume: float
+    lv_area: float
+    z_moment: float
     dp_dtheta: float
     dp_dr: float
     x: np.ndarray = field(repr=False)
@@ -111,8 +115,8 @@ def drop_shape(theta: float, r: float, bond: float, geometry: str = "plane",
         return d
     # the equations are linear in gamma_LV at fixed rho g / gamma_LV: pressures scale with it
     return DropShape(d.theta, d.r, d.bond, d.geometry, gamma_LV * d.p_apex, gamma_LV * d.p_cl,
-                     d.apex_height, d.volume, gamma_LV * d.dp_dtheta, gamma_LV * d.dp_dr, d.x,
-                     d.z, d.state)
+                     d.apex_height, d.volume, d.lv_area, d.z_moment, gamma_LV * d.dp_dtheta,
+                     gamma_LV * d.dp_dr, d.x, d.z, d.state)
 
 
 # -- plane: quadrature of the first integral ---------------------------------------------------
@@ -162,8 +166,12 @@ def _plane(theta: float, r: float, b: float, surface: bool = True) -> DropShape:
         return 4 * np.sin(ps / 2) ** 2 / (qq + pa)   # z = (q - pa) / b, stable as b -> 0
 
     H = float(zf(q_cl, theta))
-    # half area = r H - int z dx (by parts), dx = cos psi / q dpsi
-    area = 2 * (r * H - float(w @ (zf(q, psi) * np.cos(psi) / q)))
+    # half area = r H - int z dx (by parts), dx = cos psi / q dpsi, ds = dpsi / q; and
+    # int z dA = 2 int_0^H z x dz = 2 (r H^2 / 2 - int z^2 / 2 dx)
+    z_q, dx = zf(q, psi), np.cos(psi) / q
+    area = 2 * (r * H - float(w @ (z_q * dx)))
+    arc = 2 * float(w @ (1 / q))
+    z_moment = 2 * (r * H * H / 2 - float(w @ (z_q**2 / 2 * dx)))
     # F = x(pa, theta) - r: F_pa = -dx_dpa, F_theta = cos(theta) / q_cl, F_r = -1
     dpa_dtheta = math.cos(theta) / q_cl / dx_dpa
     dpa_dr = -1.0 / dx_dpa
@@ -173,7 +181,8 @@ def _plane(theta: float, r: float, b: float, surface: bool = True) -> DropShape:
     ps = np.linspace(0.0, theta, 101 if surface else 1)
     xs = np.array([_plane_x(p, pa, b) for p in ps])
     zs = zf(np.sqrt(pa * pa + 2 * two_b * np.sin(ps / 2) ** 2), ps)
-    return DropShape(theta, r, b, "plane", pa, q_cl, H, area, dp_dtheta, dp_dr, xs, zs)
+    return DropShape(theta, r, b, "plane", pa, q_cl, H, area, arc, z_moment, dp_dtheta, dp_dr,
+                     xs, zs)
 
 
 def _plane_x(psi_end: float, pa: float, b: float) -> float:
@@ -355,7 +364,10 @@ def _axisymmetric(theta: float, r: float, b: float, start: DropShape | None,
     H = float(z[-1])
     p_cl = float(pa + b * H)
     # V = int pi x^2 dz = pi int_0^1 x^2 sigma sin(psi) psi' dt (Clenshaw-Curtis)
-    volume = float(math.pi * (wcc @ (x * x * s * np.sin(psi) * dpsi)))
+    dV = math.pi * x * x * s * np.sin(psi) * dpsi          # pi x^2 dz / dt
+    volume = float(wcc @ dV)
+    lv_area = float(2 * math.pi * (wcc @ (x * s * dpsi)))   # 2 pi x ds
+    z_moment = float(wcc @ (z * dV))
     # implicit function theorem at fixed map scale a: J dX/dq = -dF/dq for q = theta, r
     c, sn = np.cos(psi), np.sin(psi)
     integ = _cheb(nodes)[1]
@@ -371,5 +383,5 @@ def _axisymmetric(theta: float, r: float, b: float, start: DropShape | None,
     # p_cl = p_a + b z(1): dH/dq = dz(1)/dsigma dsigma/dq (+ dz_th(1) for theta)
     dH = (integ[-1] * dpsi * sn) @ dX[:m] + np.array([dz_th[-1], 0.0])
     dp = dX[m] + b * dH
-    return DropShape(theta, r, b, "axisymmetric", float(pa), p_cl, H, volume, float(dp[0]),
-                     float(dp[1]), x, z, X)
+    return DropShape(theta, r, b, "axisymmetric", float(pa), p_cl, H, volume, lv_area, z_moment,
+                     float(dp[0]), float(dp[1]), x, z, X)
