@@ -76,7 +76,8 @@ class MacroSolver:
         self.params, self.refine_opts, self.newton_opts = params, refine_opts, newton_opts
         self.mesh = start_mesh(params, refine_opts)   # checks the resolution first
         self.model = MacroModel(self.mesh, params)
-        self.enriched = MacroModel(self.mesh, params, order=3)
+        # one gravity load for both: the indicator sees the pressure of the converged state
+        self.enriched = MacroModel(self.mesh, params, order=3, gravity=self.model.gravity)
         self.gf = ng.GridFunction(self.model.fes, autoupdate=True)
         self.gf3 = ng.GridFunction(self.enriched.fes, autoupdate=True)
         self.model.homogeneous_state(self.gf)
@@ -97,6 +98,7 @@ class MacroSolver:
             opts = replace(opts, tol=max(opts.tol, INTERMEDIATE_TOL))
         self._predict(math.log(ell_ec))
         st = newton(self.model, self.gf, opts, f" at ell_ec = {ell_ec:.4g}", max_jacobians)
+        self.model.update_load(self.gf.vec.FV().NumPy())  # gravity: at the state newton kept
         self.newton_stats.append(st)
         self.ell_ec = ell_ec
         self.converged = [*self.converged[-1:], (math.log(ell_ec), self.gf.vec.FV().NumPy().copy())]
@@ -389,6 +391,29 @@ class MacroSolver:
             *XX.shape, 2)
         return {"grid_X": XX, "grid_Y": YY, "grid_x": XX + U[..., 0], "grid_y": YY + U[..., 1]}
 
+    def _gravity(self, q: dict[str, float], r: float, th: float) -> dict[str, Any]:
+        """The drop under gravity (bond > 0; docs/macro.md, Gravity): its shape at the converged
+        (theta_L, r) from softwet.macro.drop, on the contact line at y_cl = the ridge tip.
+
+        volume: the liquid above the contact-line level plus the depression below it (the
+        cap's counterpart above); apex_height: y_cl + H; pressure: at the contact-line height;
+        energy_LV: gamma_LV times the actual liquid-vapour area; energy_gravity: rho g int y dV
+        over the liquid (y = 0 the undeformed surface). Profiles: the free surface drop_x,
+        drop_y (plane: -r .. r; around an axis the meridian 0 .. r)."""
+        shape = self.model.gravity.update(th, r)
+        wet = self.model.wet_integrals(self.gf)
+        y_cl, rho_g = q["ridge_height"], self.model.gravity.rho_g
+        # int y dV: the part above the contact line, V (y_cl + H) - int z dV (z below the
+        # apex), and below it int_y^y_cl y' dy' dA
+        e_grav = rho_g * (shape.volume * (y_cl + shape.apex_height) - shape.z_moment
+                          + wet["depth_moment"])
+        drop_x, drop_y = shape.surface(y_cl)
+        return {"volume": shape.volume + wet["depression"],
+                "apex_height": y_cl + shape.apex_height, "pressure": shape.p_cl,
+                "energy_LV": self.params.surface.gamma_LV * shape.lv_area,
+                "energy_gravity": e_grav,
+                "profiles": {"drop_x": drop_x, "drop_y": drop_y}}
+
     def result(self, seconds: float) -> MacroEquilibrium:
         q = self.contact_quantities()
         e = self.model.energy(self.gf)
@@ -413,6 +438,10 @@ class MacroSolver:
             np.trapezoid(sink * geom.measure(x_wet), x_wet))
         e_LV = s.gamma_LV * geom.cap_surface(r, th)
         flat = self.model.flat_energy()
+        grav = self._gravity(q, r, th) if prm.bond > 0 else {}
+        if grav:
+            prof.update(grav.pop("profiles"))
+            e_LV = grav.pop("energy_LV")
         scalars = {
             "theta_L_deg": q["theta_L_deg"], "theta_Y_inf_deg": prm.theta_Y_inf_deg,
             "theta_neumann_deg": q["theta_neumann_deg"], "r": r, "ell_ec": float(self.ell_ec),
@@ -423,7 +452,8 @@ class MacroSolver:
                                  "Upsilon_SV", "phi_SL_deg", "phi_SV_deg")},
             "u_cl": float(np.interp(1.0, prof["X"], prof["u_rel"])),
             "neumann_residual": q["neumann_residual"],
-            "energy": e["elastic"] + e["surface_SL"] + e["surface_SV"] + e_LV - flat,
+            "energy": (e["elastic"] + e["surface_SL"] + e["surface_SV"] + e_LV
+                       + grav.get("energy_gravity", 0.0) - flat),
             "volume": volume, "pressure": geom.laplace_pressure(s.gamma_LV, r, th),
             "lam_min": float(np.min(prof["lam"])), "lam_max": float(np.max(prof["lam"])),
             "converged": True, "admissible": True,
@@ -434,6 +464,7 @@ class MacroSolver:
             "elements": self.mesh.ne, "dofs": self.model.fes.ndof,
             "h_min": min_element_size(self.mesh), "levels": len(self.levels) - 1,
             "seconds": seconds}
+        scalars.update(grav)
         return MacroEquilibrium(params=prm, refine_opts=self.refine_opts, scalars=scalars,
                                 energy_parts=e, levels=list(self.levels), profiles=prof,
                                 grid=self.grid_lines(), _solver=self)
@@ -483,6 +514,10 @@ class MacroEquilibrium:
                   "ridge_height", "lam_SL", "lam_SV"):
             data[f"level_{f}"] = ("level", np.array([getattr(s, f) for s in self.levels]))
         data["level_angle"] = ("level", np.array([s.angle for s in self.levels]))
+        if "drop_x" in p:   # gravity: the drop's free surface (macro/drop.py)
+            data["drop_x"] = ("drop_point", p["drop_x"], {"long_name": "free surface x", **length})
+            data["drop_y"] = ("drop_point", p["drop_y"], {"long_name": "free surface height y",
+                                                          **length})
         for k, v in self.grid.items():
             data[k] = (("grid_line", "grid_sample"), v)
         coords = {"X": ("X", p["X"], {"long_name": "reference position X", **length}),

@@ -23,11 +23,15 @@ from typing import Any
 import ngsolve as ng
 import numpy as np
 
+from softwet.errors import ConvergenceError, ParameterError
+from softwet.macro.drop import DropShape, drop_shape
 from softwet.macro.params import MacroParams
 from softwet.physics.surface import gamma, mu
 
 #: Names of the scalar unknowns, in the order of the NumberSpaces.
 NUMBERS = ("theta", "r", "a_i", "b_i", "a_o", "b_o")
+#: the scalar unknown added by gravity (bond > 0): the contact-line height y_cl = U_y(R, 0)
+GRAVITY_NUMBERS = ("y_cl",)
 
 
 def surface_tangent(u: Any) -> Any:
@@ -68,17 +72,62 @@ def extraction_weight(d: Any, inside: bool, R: float = 1.0) -> Any:
     return ng.IfPos(s, ng.IfPos(d - s, (4 - 6 * s / d) / d, 0.0), 0.0)
 
 
+class GravityLoad:
+    """The drop's pressure on the wetted substrate under gravity (docs/macro.md, Gravity):
+    p(y) = p_cl(theta, r) + rho g (y_cl - y), y the current height of the substrate point, y_cl
+    that of the contact line and p_cl the pressure there from the drop's free surface
+    (softwet.macro.drop: Young-Laplace with hydrostatic pressure, the Bo > 0 form of eq:work's
+    Delta P). In units R = 1, rho g = Bo gamma_LV.
+
+    p_cl enters the forms as its linear model about (theta*, r*), p_cl* + dp/dtheta (theta -
+    theta*) + dp/dr (r - r*), whose coefficients are ``ngsolve.Parameter``s that ``update``
+    refreshes from the drop solver at every state the residual or the Jacobian is evaluated at:
+    the residual is then exact and the Jacobian Newton's. One instance is shared by the model
+    and its enriched copy (refinement indicators).
+    """
+
+    def __init__(self, params: MacroParams) -> None:
+        s = params.surface
+        self.params = params
+        self.rho_g = params.bond * s.gamma_LV
+        shape = drop_shape(math.radians(params.theta_Y_inf_deg), s.lam_inf, params.bond,
+                           params.geometry, s.gamma_LV)   # the start: x(R) = lam_inf R
+        self.shape: DropShape = shape
+        self.p0, self.dp_theta, self.dp_r = (ng.Parameter(v) for v in
+                                             (shape.p_cl, shape.dp_dtheta, shape.dp_dr))
+        self.theta0, self.r0 = ng.Parameter(shape.theta), ng.Parameter(shape.r)
+
+    def pressure(self, theta: Any, r: Any, y_cl: Any, u: Any) -> Any:
+        """p(y) on the current wetted surface (y = U_y on Y = 0) as a coefficient function."""
+        p_cl = self.p0 + self.dp_theta * (theta - self.theta0) + self.dp_r * (r - self.r0)
+        return p_cl + self.rho_g * (y_cl - u[1])
+
+    def update(self, theta: float, r: float) -> DropShape:
+        """The drop shape at (theta, r) (warm-started from the last one) and the linear model of
+        p_cl about it; raises ParameterError/ConvergenceError where there is no shape."""
+        s = self.params.surface
+        shape = drop_shape(theta, r, self.params.bond, self.params.geometry, s.gamma_LV,
+                           start=self.shape)
+        self.shape = shape
+        for par, val in ((self.p0, shape.p_cl), (self.dp_theta, shape.dp_dtheta),
+                         (self.dp_r, shape.dp_dr), (self.theta0, theta), (self.r0, r)):
+            par.Set(val)
+        return shape
+
+
 @dataclass
 class MacroModel:
     """Finite-element spaces and the residual form on ``mesh`` (Taylor-Hood of ``order``/order-1).
 
     ``G``, ``theta0`` (prescribed angle, rad) and the segment sizes next to the contact line are
     ``ngsolve.Parameter``s, so that a stiffness chain or a refined mesh reuses the forms.
+    ``gravity``: the GravityLoad (bond > 0; made here unless shared with another model).
     """
 
     mesh: ng.Mesh
     params: MacroParams
     order: int = 2
+    gravity: GravityLoad | None = None
 
     def __post_init__(self) -> None:
         prm, s = self.params, self.params.surface
@@ -92,10 +141,14 @@ class MacroModel:
                         autoupdate=True)
         Q = ng.H1(self.mesh, order=self.order - 1, autoupdate=True)
         # on the surface only: volume elements then do not carry the six scalars
+        if prm.bond > 0 and self.gravity is None:
+            self.gravity = GravityLoad(prm)
+        self.names = NUMBERS + (GRAVITY_NUMBERS if prm.bond > 0 else ())
         nums = [ng.NumberSpace(self.mesh, definedon=self.mesh.Boundaries("wet|dry"), autoupdate=True)
-                for _ in NUMBERS]
+                for _ in self.names]
         self.fes = ng.FESpace([V, Q, *nums], autoupdate=True)
-        (u, p, th, r, ai, bi, ao, bo), (v, q, tth, tr, tai, tbi, tao, tbo) = self.fes.TnT()
+        trials, tests = self.fes.TnT()
+        (u, p, th, r, ai, bi, ao, bo), (v, _q, tth, tr, tai, tbi, tao, tbo) = trials[:8], tests[:8]
         gLV = s.gamma_LV
         W, e_wet, e_dry = energy_densities(u, p, prm, self.G, self.gamma_SV1)
         rp = surface_tangent(u)
@@ -106,9 +159,14 @@ class MacroModel:
         a += ng.Variation(e_wet * ng.ds("wet"))
         a += ng.Variation(e_dry * ng.ds("dry"))
         # eq:work: Laplace pressure along the current normal, lam n = (-y', x'), on the current
-        # area; the contact-line pull gamma_LV t along the current contact line
+        # area; the contact-line pull gamma_LV t along the current contact line. Under gravity
+        # the pressure is hydrostatic, p(y) (GravityLoad), with y_cl = U_y(R, 0) extracted below
         geom = prm.geom
-        dP = geom.laplace_pressure(gLV, r, th, ng)
+        if self.gravity is None:
+            dP = geom.laplace_pressure(gLV, r, th, ng)
+        else:
+            dP = self.gravity.pressure(th, r, trials[8], u)
+            a += (trials[8] - u[1]) * tests[8] * clR
         area = geom.measure(ng.x + u[0], ng)
         a += weighted(dP * (-rp[1] * v[0] + rp[0] * v[1]), area) * ng.ds("wet")
         line = geom.measure(r, ng)
@@ -139,8 +197,20 @@ class MacroModel:
         return 2.0 if self.params.geom.mirrored and not self.params.full_domain else 1.0
 
     def number_dofs(self) -> np.ndarray:
-        """Global dof numbers of the six scalar unknowns (NUMBERS order)."""
-        return np.array([self.fes.Range(2 + k).start for k in range(len(NUMBERS))])
+        """Global dof numbers of the scalar unknowns (``names``: NUMBERS, then GRAVITY_NUMBERS)."""
+        return np.array([self.fes.Range(2 + k).start for k in range(len(self.names))])
+
+    def update_load(self, vec: np.ndarray) -> bool:
+        """Refresh the gravity load's linear model at the state ``vec`` (no-op without gravity);
+        False where the drop has no shape there (a wild trial step: the caller backtracks)."""
+        if self.gravity is None:
+            return True
+        k = self.number_dofs()
+        try:
+            self.gravity.update(float(vec[k[0]]), float(vec[k[1]]))
+        except (ParameterError, ConvergenceError):
+            return False
+        return True
 
     def set_contact_segments(self, d_in: float, d_out: float) -> None:
         self.d_in.Set(d_in)
@@ -163,8 +233,28 @@ class MacroModel:
         for k, val in enumerate([math.radians(theta), lam, lam, 0.0, lam, 0.0]):
             comps[2 + k].vec[0] = val
 
+    def wet_integrals(self, gf: ng.GridFunction) -> dict[str, float]:
+        """Integrals over the current wetted surface, for the whole drop, by the quadrature of
+        the forms (exact for these polynomials of the P2 state): ``area`` (the base), the
+        ``depression`` int (y_cl - y) dA (liquid below the contact-line level), ``depth_moment``
+        int (y_cl^2 - y^2) / 2 dA (its potential energy over rho g), and ``pressure_force``, the
+        vertical force of the drop's pressure on the substrate, int p (lam n)_y dA (gravity)."""
+        u = gf.components[0]
+        y_cl = float(u(self.mesh(1.0, 0.0))[1])
+        geom, rp = self.params.geom, surface_tangent(u)
+        dA = weighted(rp[0], geom.measure(ng.x + u[0], ng))     # dA = measure(x) x'(X) dX
+        parts = {"area": ng.CF(1.0), "depression": y_cl - u[1],
+                 "depth_moment": (y_cl * y_cl - u[1] * u[1]) / 2}
+        if self.gravity is not None:
+            k = self.number_dofs()
+            vec = gf.vec.FV().NumPy()
+            parts["pressure_force"] = self.gravity.pressure(vec[k[0]], vec[k[1]], vec[k[6]], u)
+        return {name: self.mirror * ng.Integrate(f * dA, self.mesh, order=8,
+                                                 definedon=self.mesh.Boundaries("wet"))
+                for name, f in parts.items()}
+
     def numbers(self, gf: ng.GridFunction) -> dict[str, float]:
-        return {name: float(gf.components[2 + k].vec[0]) for k, name in enumerate(NUMBERS)}
+        return {name: float(gf.components[2 + k].vec[0]) for k, name in enumerate(self.names)}
 
     def energy(self, gf: ng.GridFunction) -> dict[str, float]:
         """Elastic and surface energy of the state (eq:Echi), for the whole drop."""

@@ -210,12 +210,17 @@ def newton(model: MacroModel, gf: ng.GridFunction, opts: NewtonOptions, label: s
     J: BorderedSolver | None = None
 
     def residual(vec: ng.BaseVector) -> tuple[np.ndarray, float]:
+        # gravity: the drop's pressure is refreshed at every state evaluated, so that the
+        # residual is exact (MacroModel.update_load; a state without a drop shape is rejected)
+        if not model.update_load(_numpy(vec)):
+            return _numpy(res).copy() * 0.0, float("inf")
         a.Apply(vec, res)
         r = _numpy(res).copy()
         r[~mask] = 0.0
         return r, float(np.linalg.norm(r)) if np.all(np.isfinite(r)) else float("inf")
 
     def jacobian() -> BorderedSolver:
+        model.update_load(_numpy(gf.vec))   # the state has a drop shape: it was accepted
         a.AssembleLinearization(gf.vec)
         stats.jacobians += 1
         return BorderedSolver(csr(a.mat), mask, nums, a.mat, free)
