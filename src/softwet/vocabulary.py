@@ -94,6 +94,8 @@ MESO: tuple[Quantity, ...] = (
     _q("energy_SL", "solid-liquid surface energy", "energy"),
     _q("energy_wet", "wetting energy", "energy"),
     _q("energy_el", "Winkler elastic energy", "energy"),
+    _q("energy_grav", "hydrostatic (gravitational) energy of the liquid above the adsorption "
+       "layer", "energy"),
 )
 
 #: neo-Hookean model only

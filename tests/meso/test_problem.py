@@ -141,6 +141,8 @@ def test_dresidual_vs_fd(name, symmetric, par):
         pp, pm = (p.with_(lam_inf=p.surface.lam_inf + s * d) for s in (1, -1))
     elif par == "gamma_SV1":
         pp, pm = (p.with_(gamma_SV1=p.surface.gamma_SV1 + s * d) for s in (1, -1))
+    elif par == "bond":  # bond >= 0 and the residual is linear in it: a one-sided difference
+        pp, pm = p.with_(bond=p.bond + 2 * d), p
     else:
         pp, pm = (p.with_(volume=p.volume_value + s * d) for s in (1, -1))
     fd = (_rebuilt(pr, pp).residual(z) - _rebuilt(pr, pm).residual(z)) / (2 * d)

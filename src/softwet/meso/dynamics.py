@@ -287,9 +287,11 @@ class MesoDynamics:
         for k in range(3):
             D[k, k] = cj * self.w
         D[3, 3] = self.w
-        for i in range(2):
-            for j in range(2):
-                D[1 + i, 1 + j] += self._fold(hp[2 * i + j]) / z
+        for i, j in self.energy.gen["psi_nonzero"]:  # (h, xi, u) x (h, xi, u), row-major
+            if i == 0:  # the h row of the energy: p = dF/dh / w (gravity's rho g (h + xi))
+                D[3, j] -= self._fold(hp[NFIELD * i + j])
+            else:
+                D[i, j] += self._fold(hp[NFIELD * i + j]) / z
         for r in range(NDYN):
             for c in range(NFIELD):
                 if r == 0 and c > 0:  # h rows: h and p columns only

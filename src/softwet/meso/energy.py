@@ -1,9 +1,10 @@
 """The discrete free energy of the mesoscopic model, written once (eq:thinfilm).
 
-F[h, xi, u] = F_cap + F_wet + F_el with
-  F_cap = int m(h' + xi') gamma_LV + m(xi') gamma_SL(lam) dA       (eq:fcapbis)
-  F_wet = int m(xi') f(h, lam) dA                                  (eq:fwet, eq:fhlambda)
-  F_el  = int kappa/2 [xi^2 + (u - u'_inf x)^2] dA                 (eq:winklerstretch)
+F[h, xi, u] = F_cap + F_wet + F_el + F_grav with
+  F_cap  = int m(h' + xi') gamma_LV + m(xi') gamma_SL(lam) dA      (eq:fcapbis)
+  F_wet  = int m(xi') f(h, lam) dA                                 (eq:fwet, eq:fhlambda)
+  F_el   = int kappa/2 xi^2 + kappa_t/2 (u - u'_inf x)^2 dA        (eq:winklerstretch)
+  F_grav = int rho g [(h^2 - h_a^2)/2 + (h - h_a) xi] dA           (docs/meso.md, Gravity)
   lam   = m(xi') / (1 - u') times the geometry's out-of-plane stretch (eq:stretch)
 with m(z) = sqrt(1 + z^2) (full curvature) or m(z) = 1 + z^2/2 (long wave, app-longwave), and
 dA the geometry's measure on the current (Eulerian) position x: dx in the plane, where lam is
@@ -16,7 +17,11 @@ Discretisation: h, xi, u piecewise linear on a 1D mesh. Slopes and lam are const
 ends on the axis has lam_t = 1 / (1 - u'), the regular limit); the element-constant densities
 are integrated exactly on the measure (``Geometry.element_measure``), f with the element's
 lumped weights (``Geometry.element_average``: the trapezoidal rule in the plane) and the Winkler
-term with nodal (lumped) quadrature: the same weights that define the liquid volume. The element
+and hydrostatic terms with nodal (lumped) quadrature: the same weights that define the liquid
+volume (so that the hydrostatic pressure rho g (h + xi) meets the Laplace pressure node by node).
+kappa_t = kappa except for a thin layer (softwet.meso.params.winkler_stiffness); F_grav is the
+potential energy rho g int z dz of the liquid between the adsorption layer's surface xi + h_a
+and the liquid surface xi + h, per unit current area, zero where the substrate is dry. The element
 density phi and the nodal density psi are sympy expressions built from softwet.physics (the
 surface energies, the wetting potential's ``density`` and the geometry's measure and stretch);
 their gradients,
@@ -50,7 +55,7 @@ BANDS = (2 * NFIELD - 1, 2 * NFIELD - 1)  # lower and upper bandwidth of the Hes
 _ELOC = sp.symbols("p q v hA hB", real=True)  # h', xi', u' and the two nodal h of an element
 _UMID = sp.Symbol("um", real=True)  # u at the element's midpoint (the hoop stretch)
 _XEL = sp.symbols("xa xb", real=True)  # the element's end positions (data, not unknowns)
-_NLOC = sp.symbols("xi u x", real=True)
+_NLOC = sp.symbols("h xi u x", real=True)  # the nodal fields and the node's position
 _PSYM = sp.symbols(PARAMS, real=True)
 
 
@@ -58,11 +63,11 @@ def _metric(z: Any, long_wave: bool) -> Any:
     return 1 + z**2 / 2 if long_wave else sp.sqrt(1 + z**2)
 
 
-def _densities(long_wave: bool, geom: Geometry, potential: str) -> tuple[dict, sp.Expr]:
-    """Element density parts (per unit length) and the nodal Winkler density."""
+def _densities(long_wave: bool, geom: Geometry, potential: str) -> tuple[dict, dict]:
+    """Element density parts (per unit length) and the nodal density parts (Winkler, gravity)."""
     p, q, v, hA, hB = _ELOC
     xa, xb = _XEL
-    xi, u, x = _NLOC
+    h, xi, u, x = _NLOC
     P = dict(zip(PARAMS, _PSYM, strict=True))
     mq = _metric(q, long_wave)
     xm = (xa + xb) / 2
@@ -77,8 +82,14 @@ def _densities(long_wave: bool, geom: Geometry, potential: str) -> tuple[dict, s
         "SL": m * mq * surface.gamma(lam, P["gamma_SL0"], P["gamma_SL1"], sp),  # eq:fcapbis
         "wet": mq * fbar,  # eq:fwet with eq:fhlambda
     }
-    psi = P["kappa"] / 2 * (xi**2 + (u - P["du_inf"] * x) ** 2)  # eq:winklerstretch
-    return parts, psi
+    nodal = {
+        # eq:winklerstretch, with its own horizontal stiffness (kappa_t = kappa but for a layer)
+        "el": P["kappa"] / 2 * xi**2 + P["kappa_t"] / 2 * (u - P["du_inf"] * x) ** 2,
+        # rho g int_{xi + h_a}^{xi + h} z dz: the liquid above the adsorption layer (its weight
+        # is rho g times the volume int (h - h_a) dA; docs/meso.md, Gravity)
+        "grav": P["rho_g"] * ((h**2 - P["h_a"] ** 2) / 2 + (h - P["h_a"]) * xi),
+    }
+    return parts, nodal
 
 
 def _vectorise(fun):
@@ -92,8 +103,10 @@ def _vectorise(fun):
 
 @cache
 def _generated(long_wave: bool, geom: Geometry = PLANE, potential: str = "vdw") -> dict:
-    parts, psi = _densities(long_wave, geom, potential)
+    parts, nodal = _densities(long_wave, geom, potential)
     phi = sum(parts.values())
+    psi = sum(nodal.values())
+    dofs = _NLOC[:NFIELD]  # the nodal density's unknowns (h, xi, u); x is data
     eloc = (*_ELOC, _UMID) if phi.has(_UMID) else _ELOC  # the midpoint u only where it enters
     nl = len(eloc)
     grad = [sp.diff(phi, a) for a in eloc]
@@ -111,18 +124,21 @@ def _generated(long_wave: bool, geom: Geometry = PLANE, potential: str = "vdw") 
         "grad_x": _vectorise(sp.lambdify(eargs, [sum(c * sp.diff(gi, c) for c in _XEL)
                                                  for gi in grad], **lamb))
         if positional else None,
-        "psi": _vectorise(sp.lambdify(nargs, [psi], **lamb)),
-        "psi_grad": _vectorise(sp.lambdify(nargs, [sp.diff(psi, a) for a in _NLOC[:2]], **lamb)),
+        "psi_parts": {k: _vectorise(sp.lambdify(nargs, [e], **lamb)) for k, e in nodal.items()},
+        "psi_grad": _vectorise(sp.lambdify(nargs, [sp.diff(psi, a) for a in dofs], **lamb)),
+        # row-major (h, xi, u) x (h, xi, u); psi_nonzero: the entries not identically zero
         "psi_hess": _vectorise(sp.lambdify(
-            nargs, [sp.diff(psi, a, b) for a in _NLOC[:2] for b in _NLOC[:2]], **lamb)),
+            nargs, [sp.diff(psi, a, b) for a in dofs for b in dofs], **lamb)),
+        "psi_nonzero": tuple((i, j) for i, a in enumerate(dofs) for j, b in enumerate(dofs)
+                             if sp.diff(psi, a, b) != 0),
         "psi_grad_x": _vectorise(sp.lambdify(
-            nargs, [sp.diff(psi, a, _NLOC[2]) for a in _NLOC[:2]], **lamb)),
+            nargs, [sp.diff(psi, a, _NLOC[3]) for a in dofs], **lamb)),
         "dgrad": {}, "dpsi_grad": {},
     }
     for k, s in zip(PARAMS, _PSYM, strict=True):
         out["dgrad"][k] = _vectorise(sp.lambdify(eargs, [sp.diff(gi, s) for gi in grad], **lamb))
         out["dpsi_grad"][k] = _vectorise(sp.lambdify(
-            nargs, [sp.diff(psi, a, s) for a in _NLOC[:2]], **lamb))
+            nargs, [sp.diff(psi, a, s) for a in dofs], **lamb))
     return out
 
 
@@ -245,13 +261,14 @@ class MesoEnergy:
         return K
 
     def parts(self, y: np.ndarray, par: dict) -> dict[str, float]:
-        """Energy parts: LV, SL (capillary), wet (wetting) and el (Winkler)."""
+        """Energy parts: LV, SL (capillary), wet (wetting), el (Winkler) and grav (gravity)."""
         gen = self.gen
         loc, z = self._locals(y)
         pv = [par[k] for k in PARAMS]
         # sums of products, not np.dot: BLAS threads stall on a shared, loaded machine
         out = {k: float(np.sum(self.dx * f(*loc, *pv)[0])) for k, f in gen["parts"].items()}
-        out["el"] = float(np.sum(self.weights * gen["psi"](z[:, 1], z[:, 2], self.x, *pv)[0]))
+        for k, f in gen["psi_parts"].items():
+            out[k] = float(np.sum(self.weights * f(z[:, 0], z[:, 1], z[:, 2], self.x, *pv)[0]))
         return out
 
     def value(self, y: np.ndarray, par: dict) -> float:
@@ -262,7 +279,7 @@ class MesoEnergy:
         loc, z = self._locals(y)
         pv = [par[k] for k in PARAMS]
         ge = gen["grad"](*loc, *pv)
-        return self._assemble_grad(ge, z, gen["psi_grad"](z[:, 1], z[:, 2], self.x, *pv))
+        return self._assemble_grad(ge, z, gen["psi_grad"](*z.T, self.x, *pv))
 
     def _assemble_grad(self, ge: list, z: np.ndarray, gpsi: list) -> np.ndarray:
         el = self._pull_back(ge)
@@ -270,21 +287,22 @@ class MesoEnergy:
         G[:-1] += el[:NFIELD].T
         G[1:] += el[NFIELD:].T
         w = self.weights
-        G[:, 1] += w * gpsi[0]
-        G[:, 2] += w * gpsi[1]
+        for k in range(NFIELD):
+            G[:, k] += w * gpsi[k]
         return G.ravel()
 
     def _hessian_parts(self, y: np.ndarray, par: dict) -> tuple:
-        """Gradient, element Hessians (6, 6, ne) on the dofs of nodes (e, e+1), nodal Winkler
-        Hessians (4 entries, (xi, u) x (xi, u)) times the weights."""
+        """Gradient, element Hessians (6, 6, ne) on the dofs of nodes (e, e+1), nodal Hessians
+        (9 entries, (h, xi, u) x (h, xi, u) row-major, the Winkler and hydrostatic terms) times
+        the weights."""
         gen = self.gen
         loc, z = self._locals(y)
         pv = [par[k] for k in PARAMS]
         res = gen["grad_hess"](*loc, *pv)
         nl = gen["nloc"]
-        G = self._assemble_grad(res[:nl], z, gen["psi_grad"](z[:, 1], z[:, 2], self.x, *pv))
+        G = self._assemble_grad(res[:nl], z, gen["psi_grad"](*z.T, self.x, *pv))
         Ke = self._pull_back2(res[nl:])
-        hp = gen["psi_hess"](z[:, 1], z[:, 2], self.x, *pv)
+        hp = gen["psi_hess"](*z.T, self.x, *pv)
         return G, Ke, [self.weights * h for h in hp]
 
     def gradient_and_hessian(self, y: np.ndarray, par: dict) -> tuple[np.ndarray, np.ndarray]:
@@ -297,9 +315,8 @@ class MesoEnergy:
             for b in range(2 * NFIELD):  # columns NFIELD e + b
                 ab[u + a - b, b:b + NFIELD * ne:NFIELD] += Ke[a, b]
         node = NFIELD * np.arange(self.n)
-        for a in range(2):
-            for b in range(2):
-                ab[u + a - b, node + 1 + b] += hp[2 * a + b]
+        for a, b in self.gen["psi_nonzero"]:
+            ab[u + a - b, node + b] += hp[NFIELD * a + b]
         return G, ab
 
     def dgradient_dilation(self, y: np.ndarray, par: dict) -> np.ndarray:
@@ -330,10 +347,10 @@ class MesoEnergy:
         G[1:] += el[NFIELD:].T
         w = self.weights
         d = self.geometry.dimension
-        gp = gen["psi_grad"](z[:, 1], z[:, 2], self.x, *pv)
-        gx = gen["psi_grad_x"](z[:, 1], z[:, 2], self.x, *pv)
-        G[:, 1] += w * (d * gp[0] + self.x * gx[0])
-        G[:, 2] += w * (d * gp[1] + self.x * gx[1])
+        gp = gen["psi_grad"](*z.T, self.x, *pv)
+        gx = gen["psi_grad_x"](*z.T, self.x, *pv)
+        for k in range(NFIELD):
+            G[:, k] += w * (d * gp[k] + self.x * gx[k])
         return G.ravel()
 
     def dgradient(self, y: np.ndarray, par: dict, name: str) -> np.ndarray:
@@ -342,7 +359,7 @@ class MesoEnergy:
         loc, z = self._locals(y)
         pv = [par[k] for k in PARAMS]
         ge = gen["dgrad"][name](*loc, *pv)
-        return self._assemble_grad(ge, z, gen["dpsi_grad"][name](z[:, 1], z[:, 2], self.x, *pv))
+        return self._assemble_grad(ge, z, gen["dpsi_grad"][name](*z.T, self.x, *pv))
 
 
 def banded_to_dense(ab: np.ndarray, bands: tuple[int, int] = BANDS) -> np.ndarray:

@@ -3,8 +3,10 @@
 ``energy_parameters`` is the one statement of how the physical parameters enter the discrete
 energy (softwet.meso.energy): the Winkler stiffness kappa = gamma_LV / ell_ec^2
 (eq:elasto_capillary_length), the prestretch slope u'_inf = 1 - 1 / lam_inf
-(eq:winklerstretch), cos theta_Y^0 (eq:Youngzero) and the Shuttleworth asymmetry of the wetting
-potential (eq:fhlambda). ``CONTINUATION`` is the registry of the parameters a branch can follow;
+(eq:winklerstretch), cos theta_Y^0 (eq:Youngzero), the Shuttleworth asymmetry of the wetting
+potential (eq:fhlambda), the horizontal Winkler stiffness kappa_t (kappa, or G / H of a thin
+layer, docs/meso.md "Thin layers") and the liquid's weight per volume rho g = Bo gamma_LV
+(docs/meso.md "Gravity"). ``CONTINUATION`` is the registry of the parameters a branch can follow;
 the derivatives of the energy parameters with respect to them are taken symbolically from
 ``energy_parameters`` (``parameter_derivatives``), so a new continuation parameter is one entry.
 """
@@ -35,17 +37,47 @@ THETA_MIN, THETA_MAX = 2.0, 85.0
 WRINKLE_TOL = 1e-3
 #: the physical parameters the energy depends on (MesoParams.physical)
 PHYSICAL = ("gamma_LV", "gamma_SL0", "gamma_SL1", "gamma_SV0", "gamma_SV1", "lam_inf", "ell_ec",
-            "h_a", "volume")
+            "h_a", "volume", "bond", "layer_depth", "poisson")
+#: the Poisson ratio of an incompressible layer (its own Winkler stiffness, winkler_stiffness)
+INCOMPRESSIBLE = 0.5
+
+
+def winkler_stiffness(gamma_LV: Any, ell_ec: Any, layer_depth: Any, poisson: Any
+                      ) -> tuple[Any, Any]:
+    """The vertical and horizontal Winkler stiffnesses (kappa, kappa_t) (numbers or sympy).
+
+    Without a layer (``layer_depth`` None) kappa = kappa_t = gamma_LV / ell_ec^2
+    (eq:elasto_capillary_length). A thin bonded layer of depth H and shear modulus G =
+    gamma_LV / ell_ec (ell_ec then is gamma_LV / (G R), the neo-Hookean model's) is mapped to
+    the long-wave limit of its plane-strain compliance (docs/meso.md "Thin layers (Winkler
+    mapping)"): kappa = (Lambda + 2 G) / H = 2 G (1 - nu) / ((1 - 2 nu) H), kappa_t = G / H.
+    The incompressible layer (nu = 1/2) has no local limit (compliance H^3 k^2 / (3 G)); it gets
+    the kappa whose Winkler ridge under a point force, with the tension gamma_LV, is as high as
+    that compliance's, kappa = 2 sqrt(3 G gamma_LV / H^3) (an approximation, documented there).
+    """
+    if layer_depth is None:
+        kappa = gamma_LV / ell_ec**2  # eq:elasto_capillary_length
+        return kappa, kappa
+    G, H, nu = gamma_LV / ell_ec, layer_depth, poisson
+    if nu == INCOMPRESSIBLE:
+        return 2 * (3 * G * gamma_LV / H**3) ** 0.5, G / H
+    return 2 * G * (1 - nu) / ((1 - 2 * nu) * H), G / H
 
 
 def energy_parameters(p: Mapping[str, Any]) -> dict[str, Any]:
-    """The parameters of the discrete energy from the physical ones (numbers or sympy symbols)."""
+    """The parameters of the discrete energy from the physical ones (numbers or sympy symbols;
+    ``layer_depth`` None or a number, ``poisson`` a number where the branch depends on it)."""
+    kappa, kappa_t = winkler_stiffness(p["gamma_LV"], p["ell_ec"], p["layer_depth"],
+                                       p["poisson"])
     return {"gamma_LV": p["gamma_LV"], "gamma_SL0": p["gamma_SL0"], "gamma_SL1": p["gamma_SL1"],
             "dgamma1": p["gamma_SV1"] - p["gamma_SL1"],
             "cos_theta_Y0": (p["gamma_SV0"] - p["gamma_SL0"]) / p["gamma_LV"],  # eq:Youngzero
             "h_a": p["h_a"],
-            "kappa": p["gamma_LV"] / p["ell_ec"] ** 2,  # eq:elasto_capillary_length
-            "du_inf": 1 - 1 / p["lam_inf"]}  # eq:winklerstretch, lam_inf = 1 / (1 - u'_inf)
+            "kappa": kappa,  # eq:winklerstretch (vertical: xi)
+            "du_inf": 1 - 1 / p["lam_inf"],  # eq:winklerstretch, lam_inf = 1 / (1 - u'_inf)
+            "kappa_t": kappa_t,  # eq:winklerstretch (horizontal: u - u'_inf x)
+            # rho g in drop units: Bo = rho g R^2 / gamma_LV with R = 1 (docs/meso.md, Gravity)
+            "rho_g": p["bond"] * p["gamma_LV"]}
 
 
 #: the geometries the mesoscopic energy supports (all of GEOMETRIES; issue 13)
@@ -72,33 +104,47 @@ CONTINUATION: dict[str, ContinuationParameter] = {c.name: c for c in (
     ContinuationParameter("lam_inf", False, r"$\lambda_\infty$"),
     ContinuationParameter("gamma_SV1", False, r"$\gamma^1_{SV}/\gamma_{LV}$"),
     ContinuationParameter("volume", False, "liquid volume"),
+    ContinuationParameter("bond", False, "Bo"),
 )}
+
+#: the physical parameters that select a branch of energy_parameters instead of entering it
+#: smoothly: no layer (None), an incompressible layer (nu = 1/2); not continued
+BRANCHING = ("layer_depth", "poisson")
 
 
 @cache
-def _derivative_functions(name: str) -> dict[str, Any]:
-    """d e / dt as functions of the PHYSICAL values, for the energy parameters that depend on
-    ``name`` (and the volume, which enters the constraint)."""
+def _derivative_functions(name: str, layered: bool, incompressible: bool
+                          ) -> tuple[tuple[str, ...], dict[str, Any]]:
+    """d e / dt as functions of the smooth PHYSICAL values (the names returned), for the energy
+    parameters that depend on ``name`` (and the volume, which enters the constraint), on the
+    branch of energy_parameters given by the flags."""
     import sympy as sp
 
-    sym = {k: sp.Symbol(k, positive=True) for k in PHYSICAL}
+    sym: dict[str, Any] = {k: sp.Symbol(k, positive=True) for k in PHYSICAL}
+    if not layered:
+        sym["layer_depth"] = None
+    if incompressible:
+        sym["poisson"] = INCOMPRESSIBLE
+    args = tuple(k for k, v in sym.items() if isinstance(v, sp.Symbol))
     dv_dt = sym[name] if CONTINUATION[name].log else 1  # t = log(value) or t = value
     exprs = {**energy_parameters(sym), "volume": sym["volume"]}
     out = {}
     for k, e in exprs.items():
         d = sp.diff(e, sym[name]) * dv_dt
         if d != 0:
-            out[k] = sp.lambdify(tuple(sym.values()), d, modules="math")
-    return out
+            out[k] = sp.lambdify(tuple(sym[a] for a in args), d, modules="math")
+    return args, out
 
 
-def parameter_derivatives(name: str, physical: Mapping[str, float]) -> dict[str, float]:
+def parameter_derivatives(name: str, physical: Mapping[str, Any]) -> dict[str, float]:
     """d e / dt of every energy parameter e (and of the volume) for the continuation parameter
     ``name`` at the values ``physical``, t = log(value) or the value (CONTINUATION)."""
     if name not in CONTINUATION:
         raise ParameterError("param", name, "one of " + ", ".join(CONTINUATION))
-    return {k: float(f(*(physical[p] for p in PHYSICAL)))
-            for k, f in _derivative_functions(name).items()}
+    layered = physical["layer_depth"] is not None
+    args, funs = _derivative_functions(name, layered,
+                                       layered and physical["poisson"] == INCOMPRESSIBLE)
+    return {k: float(f(*(physical[p] for p in args))) for k, f in funs.items()}
 
 
 @dataclass(frozen=True)
@@ -127,9 +173,23 @@ class MesoParams:
     # (MESO_GEOMETRIES below: the ones this model supports so far)
     potential: str = param("vdw", "wetting potential (softwet.physics.wetting)",
                            choices=tuple(POTENTIALS))
+    bond: float = param(0.0, "Bond number rho g R^2 / gamma_LV of the drop, R = 1 the reference "
+                        "half-width (0: no gravity; docs/meso.md, Gravity)", lo=0, hi=100,
+                        why="tested up to r / l_c = 10, as in the neo-Hookean model")
+    layer_depth: float | None = param(
+        None, "depth H of a thin bonded layer [drop units], mapped to Winkler stiffnesses; "
+        "ell_ec is then gamma_LV / (G R) (docs/meso.md, Thin layers) [default: no layer, "
+        "kappa = gamma_LV / ell_ec^2]", lo=0, hi=1e3, lo_open=True)
+    poisson: float = param(0.5, "Poisson ratio nu of the thin layer (with layer_depth only)",
+                           lo=0, hi=0.5, why="nu < 0 (auxetic) is not modelled; nu > 1/2 is "
+                           "unstable")
 
     def __post_init__(self) -> None:
         check(self)
+        if self.layer_depth is None and self.poisson != INCOMPRESSIBLE:
+            raise ParameterError("poisson", self.poisson, "0.5 without layer_depth",
+                                 "the Winkler foundation kappa = gamma_LV / ell_ec^2 has no "
+                                 "Poisson ratio; give layer_depth for a thin compressible layer")
         if self.geometry not in MESO_GEOMETRIES:
             raise ParameterError("geometry", self.geometry, " or ".join(MESO_GEOMETRIES) +
                                  " in the mesoscopic model")
@@ -186,8 +246,18 @@ class MesoParams:
 
     @property
     def kappa(self) -> float:
-        """Winkler stiffness gamma_LV / ell_ec^2."""
+        """Vertical Winkler stiffness: gamma_LV / ell_ec^2, or a thin layer's (winkler_stiffness)."""
         return self.energy_params()["kappa"]
+
+    @property
+    def kappa_t(self) -> float:
+        """Horizontal Winkler stiffness: kappa, or a thin layer's G / H (winkler_stiffness)."""
+        return self.energy_params()["kappa_t"]
+
+    @property
+    def winkler_length(self) -> float:
+        """sqrt(gamma_LV / kappa): the width of the Winkler ridge (ell_ec without a layer)."""
+        return math.sqrt(self.surface.gamma_LV / self.kappa)
 
     @property
     def volume_value(self) -> float:
@@ -212,7 +282,8 @@ class MesoParams:
         s = self.surface
         return {"gamma_LV": s.gamma_LV, "gamma_SL0": s.gamma_SL0, "gamma_SL1": s.gamma_SL1,
                 "gamma_SV0": s.gamma_SV0_value, "gamma_SV1": s.gamma_SV1, "lam_inf": s.lam_inf,
-                "ell_ec": self.ell_ec, "h_a": self.h_a, "volume": self.volume_value}
+                "ell_ec": self.ell_ec, "h_a": self.h_a, "volume": self.volume_value,
+                "bond": self.bond, "layer_depth": self.layer_depth, "poisson": self.poisson}
 
     def energy_params(self) -> dict[str, float]:
         """The parameters of the discrete energy, by name (energy_parameters)."""
@@ -233,4 +304,5 @@ class MesoParams:
                 "theta_Y0": s.theta_Y0_deg, "lam_inf": s.lam_inf, "ell_ec": self.ell_ec,
                 "h_a": self.h_a, "volume": self.volume_value, "long_wave": self.long_wave,
                 "full_domain": self.full_domain, "geometry": self.geometry,
-                "potential": self.potential}
+                "potential": self.potential, "bond": self.bond,
+                "layer_depth": self.layer_depth, "poisson": self.poisson}
