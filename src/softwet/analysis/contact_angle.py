@@ -38,8 +38,11 @@ def _tip(x: np.ndarray, xi: np.ndarray, i: int) -> tuple[float, float]:
 
 
 def liquid_angle(x: np.ndarray, h: np.ndarray, xi: np.ndarray, h_a: float,
-                 long_wave: bool = False, core: float = 0.7) -> dict[str, float]:
-    """Liquid angle and contact-line geometry of a single drop on the full domain."""
+                 long_wave: bool = False, core: float = 0.7, bond: float = 0.0,
+                 geometry: str = "plane") -> dict[str, float]:
+    """Liquid angle and contact-line geometry of a single drop on the full domain. Under
+    gravity (``bond`` > 0, full curvature) the arc is the Young-Laplace profile fitted to the
+    core instead of the circle (softwet.analysis.sessile.fit_sessile; docs/meso.md, Gravity)."""
     y = h + xi
     wet = h > 10 * h_a
     if wet.sum() < 5:
@@ -72,6 +75,11 @@ def liquid_angle(x: np.ndarray, h: np.ndarray, xi: np.ndarray, h_a: float,
         dxs = math.sqrt(R**2 - (y_star - yc) ** 2)
         xs_l, xs_r = xc - dxs, xc + dxs
         theta = math.degrees(math.acos((y_star - yc) / R))
+        if bond > 0:  # the drop is no circle: the same crossing on its Young-Laplace profile
+            from softwet.analysis.sessile import fit_sessile
+
+            fit = fit_sessile(x[core_mask], y[core_mask], bond, geometry, xc, y_star, 1 / R)
+            theta, xs_l, xs_r = fit["theta_L_deg"], xc - fit["r"], xc + fit["r"]
     slopes = np.diff(y) / np.diff(x)
     out.update(theta_L_deg=theta, r=(xs_r - xs_l) / 2, x_center=xc, x_cl_left=xs_l,
                x_cl_right=xs_r, arc_radius=R, y_star=y_star,

@@ -96,10 +96,12 @@ def _rhs(c: int, b: float, bond: float):
 
 
 def shoot(apex_curvature: float, bond: float, geometry: str | Geometry, *,
-          angle: float | None = None, depth: float | None = None, dense: bool = False) -> Any:
+          angle: float | None = None, depth: float | None = None, width: float | None = None,
+          dense: bool = False) -> Any:
     """Integrate the Young-Laplace profile from the apex with curvature ``apex_curvature`` until
-    the tangent angle reaches ``angle`` (rad) or the depth below the apex reaches ``depth``
-    (whichever comes first; phi = pi ends it otherwise). Returns the solve_ivp solution; its
+    the tangent angle reaches ``angle`` (rad), the depth below the apex reaches ``depth`` or the
+    distance from the axis reaches ``width`` (whichever comes first; phi = pi ends it
+    otherwise). Returns the solve_ivp solution; its
     last state is (x, zeta, phi, Q), Q = int zeta dx in the plane, int zeta 2 pi x dx around an
     axis (the volume then follows from the half-width and height)."""
     from scipy.integrate import solve_ivp
@@ -118,6 +120,8 @@ def shoot(apex_curvature: float, bond: float, geometry: str | Geometry, *,
     events.append(stop(math.pi if angle is None else min(angle, math.pi), 2))
     if depth is not None:
         events.append(stop(depth, 1))
+    if width is not None:
+        events.append(stop(width, 0))
     # dphi/ds >= b on the way (curvature and depth only grow): s <= pi / b
     s_max = 2 * math.pi / b
     sol = solve_ivp(_rhs(c, b, float(bond)), (0.0, s_max), [0.0, 0.0, 0.0, 0.0],
@@ -197,3 +201,49 @@ def sessile_drop(theta_deg: float, bond: float, geometry: str | Geometry = "plan
                        half_width=float(r), apex_height=float(H),
                        volume=float(_measure(r, H, q, geom.mirrored)), apex_curvature=b,
                        pressure=(1 if geom.mirrored else 2) * b, x=prof[0], z=H - prof[1])
+
+
+def fit_sessile(x: np.ndarray, y: np.ndarray, bond: float, geometry: str | Geometry,
+                x_center: float, y_star: float, curvature: float) -> dict[str, float]:
+    """The liquid angle of a drop under gravity: the Young-Laplace profile (Bond number
+    ``bond``) fitted to the free surface y(x) of the drop's core, crossed with the level
+    ``y_star`` (the film surface above the ridge tip, as the circle of
+    softwet.analysis.liquid_angle without gravity, which it replaces for bond > 0).
+
+    The profile is symmetric about ``x_center``; its apex curvature b is fitted in log b by
+    least squares, the apex height eliminated in closed form (the mean offset), starting from
+    ``curvature`` (the fitted circle's 1 / R). Returns theta_L_deg (the profile's angle at the
+    crossing), r (the crossing's distance from the centre), the apex height y_apex and the
+    apex curvature b. Raises ValueError if the profile does not reach y_star.
+    """
+    from scipy.optimize import minimize_scalar
+
+    geom = _geometry(geometry)
+    xs, ys = np.abs(np.asarray(x, float) - x_center), np.asarray(y, float)
+    width = float(xs.max())
+
+    def depth_at(b: float) -> np.ndarray | None:
+        sol = shoot(b, bond, geom, angle=math.pi / 2, width=width, dense=True)
+        if sol.y[0, -1] < width * (1 - 1e-12):  # vertical before the core's edge: b too large
+            return None
+        s = np.linspace(0.0, sol.t[-1], 2001)
+        xx, zz = sol.sol(s)[:2]
+        return np.interp(xs, xx, zz)
+
+    def misfit(logb: float) -> float:
+        zeta = depth_at(math.exp(logb))
+        if zeta is None:
+            return math.inf
+        d = ys + zeta
+        return float(np.sum((d - d.mean()) ** 2))
+
+    b0 = math.log(curvature)
+    res = minimize_scalar(misfit, bounds=(b0 - 25.0, b0 + 1.0), method="bounded",
+                          options={"xatol": 1e-10})
+    b = math.exp(res.x)
+    y_apex = float(np.mean(ys + depth_at(b)))
+    sol = shoot(b, bond, geom, depth=y_apex - y_star)
+    if sol.y[1, -1] < (y_apex - y_star) * (1 - 1e-9):
+        raise ValueError("the fitted Young-Laplace profile does not reach the ridge tip height")
+    return {"theta_L_deg": math.degrees(sol.y[2, -1]), "r": float(sol.y[0, -1]),
+            "y_apex": y_apex, "apex_curvature": b}

@@ -42,7 +42,8 @@ def single_drop_angle(x: np.ndarray, h: np.ndarray, xi: np.ndarray, params: Meso
         idx = (mid + np.arange(x.size)) % x.size
         x, h, xi = x[idx] + period * (idx < mid), h[idx], xi[idx]
     try:
-        a = liquid_angle(x, h, xi, params.h_a, params.long_wave)
+        a = liquid_angle(x, h, xi, params.h_a, params.long_wave, bond=params.bond,
+                         geometry=params.geometry)
     except (ValueError, np.linalg.LinAlgError):
         return math.nan, math.nan
     return a["theta_L_deg"], a["r"]

@@ -391,7 +391,7 @@ def result_from_state(state: State, mesh: MeshOptions) -> MesoEquilibrium:
     parts = {k: m * v for k, v in E.parts(y, pr.par).items()}
     e_flat = m * E.value(flat.ravel(), pr.par)
     try:
-        angle = liquid_angle(x, h, xi, p.h_a, p.long_wave)
+        angle = liquid_angle(x, h, xi, p.h_a, p.long_wave, bond=p.bond, geometry=p.geometry)
     except (ValueError, np.linalg.LinAlgError) as err:
         raise InadmissibleError(f"no drop in the equilibrium at ell_ec = {p.ell_ec:.4g}: {err} "
                                 "(h_a too large for the drop, or the liquid spread into a film)",
