@@ -52,12 +52,22 @@ def energy_densities(u: Any, p: Any, params: MacroParams, G: Any,
     W = G/2 (I_1 - 3) - p (det F - 1) (incompressible neo-Hookean; in the plane, plane strain:
     G/2 (tr F F^T - 2) - p (det F - 1)); in the plane J = lam = |r'| (eq:stretch, eq:rheology).
     The geometry supplies the invariants and the area stretch (softwet.physics.geometry).
+
+    A compressible substrate (``params.poisson`` nu < 1/2) adds the perturbed-Lagrangian term
+    -(1 - 2 nu) (p - G)^2 / (2 G): eliminating p (p = G - Lambda' (det F - 1)) gives
+    W = G/2 (I_1 - 3) - G (det F - 1) + Lambda'/2 (det F - 1)^2 with Lambda' = G / (1 - 2 nu),
+    stress free at F = I, whose linearisation is G eps:eps + lambda/2 (tr eps)^2 with the Lame
+    lambda = 2 G nu / (1 - 2 nu) (docs/macro.md, Compressible substrates). The mixed form keeps
+    the Taylor-Hood pair free of locking as nu -> 1/2; at nu = 1/2 the term is left out, so the
+    incompressible forms are those of the paper bit for bit.
     """
     s, geom = params.surface, params.geom
     F = ng.Id(2) + ng.Grad(u)
     X, x = ng.x, ng.x + u[0]
     I1_minus_3, det = geom.bulk_invariants(F, X, x, ng)
     W = G / 2 * I1_minus_3 - p * (det - 1)
+    if params.poisson != 0.5:
+        W = W - (1 - 2 * params.poisson) / (2 * G) * (p - G) ** 2
     lam = geom.area_stretch(ng.Norm(surface_tangent(u)), X, x, ng)
     e_wet = lam * gamma(lam, s.gamma_SL0, s.gamma_SL1, xp=ng)
     g1 = s.gamma_SV1 if gamma_SV1 is None else gamma_SV1
@@ -217,18 +227,21 @@ class MacroModel:
         self.d_out.Set(d_out)
 
     def homogeneous_state(self, gf: ng.GridFunction) -> None:
-        """The prestretched substrate before the drop: x = lam X, y = t Y, p = G t^2, with the
-        thickness stretch t of the geometry's prestretch (1 / lam in plane strain, 1 / lam^2
-        equibiaxially).
+        """The prestretched substrate before the drop: x = lam X, y = t Y, p = G t / a, with the
+        area stretch a and thickness stretch t of the geometry's prestretch (a = lam, t = 1 / lam
+        in plane strain, a = lam^2, t = 1 / lam^2 equibiaxially; a compressible substrate's t
+        from softwet.physics.geometry.thickness_stretch).
 
-        p makes the flat surface traction free (sigma_yy = G t^2 - p = 0); theta starts at
+        p makes the flat surface traction free: the first Piola stress of W, G F - p cof F, has
+        the normal component G t - p a = 0 (p = G t^2 when incompressible); theta starts at
         Young's angle at the prestretch.
         """
-        lam = self.params.surface.lam_inf
-        t = self.params.geom.prestretch(lam)[1]
+        lam, nu = self.params.surface.lam_inf, self.params.poisson
+        a, t = self.params.geom.prestretch(lam, nu)
         comps = gf.components
         comps[0].Set(ng.CF(((lam - 1) * ng.x, (t - 1) * ng.y)))
-        comps[1].Set(self.G.Get() * t**2)
+        # t^2 = t / a when incompressible, kept in that form so that nu = 1/2 is bit for bit
+        comps[1].Set(self.G.Get() * (t**2 if nu == 0.5 else t / a))
         theta = self.params.prescribed_angle or self.params.theta_Y_inf_deg
         for k, val in enumerate([math.radians(theta), lam, lam, 0.0, lam, 0.0]):
             comps[2 + k].vec[0] = val

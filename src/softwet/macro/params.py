@@ -44,6 +44,10 @@ class MacroParams:
                         "free surface solves Young-Laplace with hydrostatic pressure "
                         "(docs/macro.md, Gravity)", lo=0, hi=100,
                         why="the drop-shape solver (macro/drop.py) is tested up to r / l_c = 10")
+    poisson: float = param(0.5, "Poisson ratio nu of the substrate (1/2: incompressible, the "
+                           "paper's model; below: a compressible neo-Hookean solid, "
+                           "docs/macro.md, Compressible substrates)", lo=0, hi=0.5,
+                           why="nu < 0 (auxetic) is not modelled; nu > 1/2 is unstable")
 
     def __post_init__(self) -> None:
         check(self)
@@ -100,7 +104,7 @@ class MacroParams:
                 "theta_Y0": s.theta_Y0_deg, "lam_inf": s.lam_inf, "ell_ec": self.ell_ec,
                 "G": self.G, "width": self.width, "depth": self.depth,
                 "full_domain": self.full_domain, "prescribed_angle": self.prescribed_angle,
-                "geometry": self.geometry, "bond": self.bond}
+                "geometry": self.geometry, "bond": self.bond, "poisson": self.poisson}
 
 
 @dataclass(frozen=True)

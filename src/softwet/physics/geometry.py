@@ -23,8 +23,10 @@ A geometry is one object. Each model's energy consumes it and nothing else geome
   are summed by the same weights);
 * the drop's cap: ``cap_volume``, ``cap_surface``, ``cap_half_width``, ``cap_height`` and the
   Laplace pressure ``laplace_pressure`` of a circular cap (plane) meeting the base at angle theta;
-* the substrate: ``prestretch(lam)``, the area stretch and the thickness stretch of the
-  prestretched flat substrate (uniaxial in plane strain, equibiaxial around an axis);
+* the substrate: ``prestretch(lam, poisson)``, the area stretch and the thickness stretch of
+  the prestretched flat substrate (uniaxial in plane strain, equibiaxial around an axis; the
+  thickness stretch of a compressible substrate, Poisson ratio < 1/2, from
+  ``thickness_stretch``);
   ``substrate_extent(width)``, the reference extent from the symmetry line or axis; and
   ``mirrored``, whether that half is mirrored to make the whole.
 
@@ -64,7 +66,7 @@ class Geometry:
         fb: dx times this, summed over the elements, is sum(nodal_weights(x) * f)."""
         raise NotImplementedError
 
-    def prestretch(self, lam: float) -> tuple[float, float]:
+    def prestretch(self, lam: float, poisson: float = 0.5) -> tuple[float, float]:
         raise NotImplementedError
 
     def substrate_extent(self, width: float) -> float:
@@ -127,9 +129,10 @@ class Plane(Geometry):
         """The trapezoidal rule (fa + fb) / 2."""
         return (fa + fb) / 2
 
-    def prestretch(self, lam: float) -> tuple[float, float]:
-        """Uniaxial in plane strain: area stretch lam, thickness 1 / lam (incompressible)."""
-        return lam, 1 / lam
+    def prestretch(self, lam: float, poisson: float = 0.5) -> tuple[float, float]:
+        """Uniaxial in plane strain: area stretch lam, thickness 1 / lam (incompressible), or
+        the compressible thickness stretch of ``thickness_stretch`` (Poisson ratio < 1/2)."""
+        return lam, (1 / lam if poisson == 0.5 else thickness_stretch(lam, poisson))
 
     def substrate_extent(self, width: float) -> float:
         """The half width: the substrate is X in [-width/2, width/2]."""
@@ -192,10 +195,11 @@ class Axisymmetric(Geometry):
         pi [(3 xa + xb) fa + (xa + 3 xb) fb] / 4."""
         return math.pi * ((3 * xa + xb) * fa + (xa + 3 * xb) * fb) / 4
 
-    def prestretch(self, lam: float) -> tuple[float, float]:
+    def prestretch(self, lam: float, poisson: float = 0.5) -> tuple[float, float]:
         """Equibiaxial (lam in every direction of the surface; a uniaxial stretch would break
-        the symmetry): area stretch lam^2, thickness 1 / lam^2 (incompressible)."""
-        return lam**2, lam**-2
+        the symmetry): area stretch lam^2, thickness 1 / lam^2 (incompressible), or the
+        compressible thickness stretch of ``thickness_stretch`` (Poisson ratio < 1/2)."""
+        return lam**2, (lam**-2 if poisson == 0.5 else thickness_stretch(lam**2, poisson))
 
     def substrate_extent(self, width: float) -> float:
         """The cylinder's radius: r in [0, width] (W = H = 8R by default, as in the plane)."""
@@ -243,6 +247,22 @@ class Axisymmetric(Geometry):
     def laplace_pressure(self, gamma_LV: Any, r: Any, theta: Any, xp: Any = math) -> Any:
         """2 gamma_LV / rho = 2 gamma_LV sin(theta) / r (two equal principal curvatures)."""
         return 2 * gamma_LV * xp.sin(theta) / r
+
+
+def thickness_stretch(a: float, poisson: float) -> float:
+    """Thickness stretch t of a compressible substrate whose surface is stretched by the area
+    stretch a (lam in plane strain, lam^2 equibiaxially), free of traction on its faces.
+
+    The compressible neo-Hookean energy of the neo-Hookean model (softwet.macro.model,
+    ``energy_densities``) with the pressure eliminated is W = G/2 (I_1 - 3) - G (J - 1) +
+    Lambda'/2 (J - 1)^2, Lambda' = G / (1 - 2 nu), J = a t; with F = diag(in-plane stretches,
+    t), sigma_zz = 0 reads G t = p a with p = G - Lambda' (J - 1), i.e.
+    t = a (G + Lambda') / (G + Lambda' a^2) = 2 (1 - nu) a / (1 - 2 nu + a^2), which tends to
+    the incompressible 1 / a as nu -> 1/2 (docs/macro.md, Compressible substrates).
+    """
+    if not 0 <= poisson <= 0.5:
+        raise ParameterError("poisson", poisson, "0 <= poisson <= 0.5")
+    return 2 * (1 - poisson) * a / (1 - 2 * poisson + a**2)
 
 
 #: the geometries by name (``geometry=`` in both models)
