@@ -106,6 +106,8 @@ MACRO: tuple[Quantity, ...] = (
     _q("energy_surface_SL", "solid-liquid surface energy", "energy"),
     _q("energy_surface_SV", "solid-vapour surface energy", "energy"),
     _q("energy_LV", "liquid-vapour surface energy of the cap", "energy"),
+    _q("energy_gravity", "hydrostatic energy rho g int y dV of the liquid, y = 0 the undeformed "
+       "surface (bond > 0)", "energy"),
     _q("substrate_area", "substrate area (volume) in the deformed state", "volume"),
     _q("substrate_area_change", "relative change of the substrate area (incompressibility)"),
     _q("elements", "finite elements of the final mesh", "count"),

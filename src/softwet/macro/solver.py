@@ -1,9 +1,9 @@
 """Newton's method for the neo-Hookean drop problem, with the scalar unknowns bordered.
 
-The six scalar unknowns (theta_L, r, one-sided tangents) couple to every wetted dof through the
-Laplace pressure; left inside the sparse matrix they would make the direct solver much slower.
-So the bulk block K is factorised alone and the scalars are eliminated through their 6 x 6
-Schur complement: J = [[K, B], [C, D]].
+The six scalar unknowns (theta_L, r, one-sided tangents; with gravity a seventh, the
+contact-line height) couple to every wetted dof through the Laplace pressure; left inside the
+sparse matrix they would make the direct solver much slower. So the bulk block K is factorised
+alone and the scalars are eliminated through their small Schur complement: J = [[K, B], [C, D]].
 
 The linear algebra works on the assembled matrix as scipy CSR arrays (views of NGSolve's), from
 which scipy's indexing takes the blocks K, B, C, D. K is factorised by MKL PARDISO (pypardiso)
