@@ -5,12 +5,16 @@ Run: python benchmarks/bench_macro.py [--quick]
   2. a rigid case (ell_ec = 1e-3): the levels added to resolve ell_ec at the contact line;
   3. a warm-started stiffness chain, 1e-3 .. 1e2, 11 points (fig:transition (b));
   4. the validation numbers: rigid limit for the 3 asymmetries x 2 prestretches, soft limit,
-     depth 8R -> 16R.
+     depth 8R -> 16R;
+  5. a compressible substrate (issue 14, poisson = 0.3) side by side with the incompressible
+     default: 13 levels at ell_ec = 0.1, gamma_SV1 = 1, lam_inf = 1.2, alternating runs; the
+     ratio of the times is the number to compare (target <= 1.5). Only this: --compressible.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import platform
 import time
@@ -30,10 +34,35 @@ def level_table(res) -> str:
     return "\n".join(rows)
 
 
-def main(quick: bool = False) -> None:
+def compressible_side_by_side(levels: int = 13, repeats: int = 2) -> None:
+    """Issue 14: poisson = 0.3 against the incompressible default, each run ``repeats`` times,
+    alternating (a shared machine's load then falls on both); the best times and their ratio."""
+    kw = dict(ell_ec=0.1, gamma_SV1=1.0, lam_inf=1.2, refine_opts=RefineOptions(levels=levels))
+    best: dict[float, float] = {}
+    last = {}
+    for _ in range(repeats):
+        for nu in (0.5, 0.3):
+            t = time.perf_counter()
+            last[nu] = equilibrium(poisson=nu, **kw)
+            best[nu] = min(best.get(nu, math.inf), time.perf_counter() - t)
+    print(f"\n## compressible (poisson = 0.3) vs incompressible, {levels} levels, ell_ec = 0.1, "
+          f"gamma_SV1 = 1, lam_inf = 1.2 (best of {repeats})\n")
+    print("| poisson | s | dofs | Newton its | theta_L [deg] | ridge height [R] | lam_SL | lam_SV |"
+          "\n|---|---|---|---|---|---|---|---|")
+    for nu, r in last.items():
+        its = sum(s.newton_iterations for s in r.levels)
+        print(f"| {nu} | {best[nu]:.1f} | {r.dofs} | {its} | {r.theta_L_deg:.4f} | "
+              f"{r.ridge_height:.6f} | {r.lam_SL:.4f} | {r.lam_SV:.4f} |")
+    print(f"\ntime ratio compressible / incompressible: {best[0.3] / best[0.5]:.2f}")
+
+
+def main(quick: bool = False, compressible: bool = False) -> None:
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, python "
           f"{platform.python_version()}, OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}")
     levels = 6 if quick else 13
+    if compressible:
+        compressible_side_by_side(levels)
+        return
     t = time.perf_counter()
     res = equilibrium(ell_ec=0.1, refine_opts=RefineOptions(levels=levels))
     print(f"\n## ell_ec = 0.1, symmetric, lam_inf = 1: {time.perf_counter() - t:.1f} s in all\n")
@@ -58,6 +87,7 @@ def main(quick: bool = False) -> None:
               f"{p.levels[-1].newton_iterations} | {p.seconds:.1f} | {p.dofs} |")
 
 
+    compressible_side_by_side(levels, repeats=1 if quick else 2)
     if quick:
         return
     print("\n## rigid limit, ell_ec = 1e-3\n")
@@ -85,4 +115,6 @@ def main(quick: bool = False) -> None:
 if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="6 levels and 4 chain points")
+    ap.add_argument("--compressible", action="store_true",
+                    help="only the compressible side by side (section 5)")
     main(**vars(ap.parse_args()))

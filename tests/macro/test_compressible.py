@@ -136,6 +136,36 @@ def test_prestretched_state_is_a_solution(geom, nu):
     assert residual() > 1e-3 * model.G.Get()
 
 
+@pytest.mark.parametrize("geom", ["plane", "axisymmetric"])
+@pytest.mark.parametrize("nu", [0.0, 0.3, 0.45])
+def test_small_strain_energy_has_the_lame_constants(geom, nu):
+    """energy_densities at a homogeneous small strain, p at its stationary value
+    G - Lambda' (J - 1): W = G eps:eps + lambda/2 (tr eps)^2 with lambda = 2 G nu / (1 - 2 nu), in
+    plane strain (eps of a general 2x2 gradient) and in 3D (axisymmetric: eps = diag(a, b, a))."""
+    e = 1e-5
+    prm = MacroParams().with_(poisson=nu, geometry=geom, ell_ec=0.01)
+    mesh = structured_mesh(4.0, 1.0, 8, False)
+    fes_u, fes_p = ng.VectorH1(mesh, order=2), ng.H1(mesh, order=1)
+    u, p = ng.GridFunction(fes_u), ng.GridFunction(fes_p)
+    a_, b_, c_, d_ = 0.3, -0.7, 0.4, 0.2
+    if geom == "plane":
+        grad = np.array([[a_, c_], [d_, b_]]) * e
+        u.Set(ng.CF((grad[0, 0] * ng.x + grad[0, 1] * ng.y, grad[1, 0] * ng.x + grad[1, 1] * ng.y)))
+        J = np.linalg.det(np.eye(2) + grad)
+        sym = (grad + grad.T) / 2
+        eps_eps, tr = float(np.sum(sym * sym)), float(np.trace(sym))
+    else:   # u_r = e a r, u_z = e b z: the hoop strain is e a too
+        u.Set(ng.CF((e * a_ * ng.x, e * b_ * ng.y)))
+        J = (1 + e * a_) ** 2 * (1 + e * b_)
+        eps_eps, tr = e**2 * (2 * a_**2 + b_**2), e * (2 * a_ + b_)
+    p.Set(G - G / (1 - 2 * nu) * (J - 1))
+    W, _, _ = energy_densities(u, p, prm, G)
+    meas = prm.geom.measure(ng.x, ng)
+    mean = ng.Integrate(W, mesh, order=4) / ng.Integrate(ng.CF(1.0) * meas, mesh, order=4)
+    lame = 2 * G * nu / (1 - 2 * nu)
+    assert mean == pytest.approx(G * eps_eps + lame / 2 * tr**2, rel=1e-3)
+
+
 def test_poisson_is_recorded_and_refused_outside_its_range():
     assert MacroParams().poisson == 0.5
     assert MacroParams().with_(poisson=0.3).flat()["poisson"] == 0.3
