@@ -99,13 +99,16 @@ def _check(theta: float, r: float, bond: float) -> None:
 
 
 def drop_shape(theta: float, r: float, bond: float, geometry: str = "plane",
-               gamma_LV: float = 1.0, start: DropShape | None = None) -> DropShape:
+               gamma_LV: float = 1.0, start: DropShape | None = None,
+               surface: bool = True) -> DropShape:
     """The free surface with contact angle ``theta`` (rad) at half-width ``r`` under gravity
     ``bond`` (rho g R^2 / gamma_LV with R = 1); ``start``: a nearby shape to warm-start the
-    axisymmetric collocation. Raises ConvergenceError if the shape solver fails."""
+    axisymmetric collocation; ``surface`` false: the plane drop without its sampled surface x, z
+    (inside Newton only the numbers are needed, and the samples cost 100 quadratures). Raises
+    ConvergenceError if the shape solver fails."""
     _check(theta, r, bond)
     if geometry == "plane":
-        d = _plane(theta, r, bond)
+        d = _plane(theta, r, bond, surface)
     elif geometry == "axisymmetric":
         d = _axisymmetric(theta, r, bond, start if start is not None and start.state is not None
                           and start.geometry == geometry else None)

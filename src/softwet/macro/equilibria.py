@@ -400,7 +400,7 @@ class MacroSolver:
         energy_LV: gamma_LV times the actual liquid-vapour area; energy_gravity: rho g int y dV
         over the liquid (y = 0 the undeformed surface). Profiles: the free surface drop_x,
         drop_y (plane: -r .. r; around an axis the meridian 0 .. r)."""
-        shape = self.model.gravity.update(th, r)
+        shape = self.model.gravity.update(th, r, surface=True)
         wet = self.model.wet_integrals(self.gf)
         y_cl, rho_g = q["ridge_height"], self.model.gravity.rho_g
         # int y dV: the part above the contact line, V (y_cl + H) - int z dV (z below the

@@ -112,12 +112,13 @@ class GravityLoad:
         p_cl = self.p0 + self.dp_theta * (theta - self.theta0) + self.dp_r * (r - self.r0)
         return p_cl + self.rho_g * (y_cl - u[1])
 
-    def update(self, theta: float, r: float) -> DropShape:
-        """The drop shape at (theta, r) (warm-started from the last one) and the linear model of
-        p_cl about it; raises ParameterError/ConvergenceError where there is no shape."""
+    def update(self, theta: float, r: float, surface: bool = False) -> DropShape:
+        """The drop shape at (theta, r) (warm-started from the last one; ``surface``: with its
+        sampled free surface) and the linear model of p_cl about it; raises
+        ParameterError/ConvergenceError where there is no shape."""
         s = self.params.surface
         shape = drop_shape(theta, r, self.params.bond, self.params.geometry, s.gamma_LV,
-                           start=self.shape)
+                           start=self.shape, surface=surface)
         self.shape = shape
         for par, val in ((self.p0, shape.p_cl), (self.dp_theta, shape.dp_dtheta),
                          (self.dp_r, shape.dp_dr), (self.theta0, theta), (self.r0, r)):
