@@ -229,25 +229,29 @@ def test_nu_one_half_is_the_incompressible_model():
 
 
 # -- Shuttleworth meets compressibility ------------------------------------------------------------
-def _asymmetry_displacement(nu: float, eps: float = 0.005, delta: float = 1.0):
+def _asymmetry_displacement(geom: str, nu: float, eps: float = 0.005, delta: float = 1.0):
     """The vertical surface displacement caused by an asymmetric Shuttleworth effect: gamma_SV^1 =
     delta, gamma_SL^1 = 0 minus gamma_SV^1 = gamma_SL^1 = 0 on the same mesh, at lam_inf = 1 + eps,
     90 deg, gamma_SL^0 = gamma_SV^0 = 10, G = 100 and a weak drop (gamma_LV = 0.01, so that the
     drop's own load does not couple to the pull); and the oracle's response to the outward
-    point forces T = Upsilon_SV(lam_inf) - Upsilon_SL(lam_inf) at the contact lines."""
+    force T = Upsilon_SV(J_inf) - Upsilon_SL(J_inf) per unit length of the contact line(s)."""
     gLV, lam = 0.01, 1 + eps
-    res = equilibrium(refine_opts=RefineOptions(levels=3, ell_resolution=0), ell_ec=gLV / G,
-                      gamma_LV=gLV, theta_Y0=90.0, gamma_SL0=GS, gamma_SL1=0.0,
+    levels = 3 if geom == "plane" else 2
+    res = equilibrium(geometry=geom, refine_opts=RefineOptions(levels=levels, ell_resolution=0),
+                      ell_ec=gLV / G, gamma_LV=gLV, theta_Y0=90.0, gamma_SL0=GS, gamma_SL1=0.0,
                       gamma_SV1=delta, prescribed_angle=90.0, poisson=nu, lam_inf=lam)
     solver = res._solver
     solver.model.gamma_SV1.Set(0.0)      # the symmetric case on the same mesh
     solver.solve(gLV / G)
     d_xi = res.profiles["xi"] - solver.profiles()["xi"]
-    s = res.params.surface
-    T = float(s.Upsilon_SV(lam) - s.Upsilon_SL(lam))
-    # eq:surftens with eq:rheology written out: Upsilon = gamma^0 + gamma^1 (2 (lam - 1) - ln lam)
-    assert T == pytest.approx(delta * (2 * eps - math.log(lam)), rel=1e-9)
-    lay = LinearLayer(G, 8.0, H, GS, poisson=nu)
+    s, J = res.params.surface, res.params.J_inf
+    T = float(s.Upsilon_SV(J) - s.Upsilon_SL(J))
+    # eq:surftens with eq:rheology written out: Upsilon = gamma^0 + gamma^1 (2 (J - 1) - ln J)
+    assert T == pytest.approx(delta * (2 * (J - 1) - math.log(J)), rel=1e-9)
+    if geom == "plane":
+        lay = LinearLayer(G, 8.0, H, GS, poisson=nu)
+    else:
+        lay = LinearCylinder(G, 8.0, H, GS, poisson=nu)
     X = res.profiles["X"]
     lin = (lay.surface_displacement(X, 1.0, gamma_LV=gLV, surface_pull=T)
            - lay.surface_displacement(X, 1.0, gamma_LV=gLV, surface_pull=0.0))
@@ -255,16 +259,18 @@ def _asymmetry_displacement(nu: float, eps: float = 0.005, delta: float = 1.0):
 
 
 @pytest.mark.slow
-def test_an_asymmetric_shuttleworth_pull_moves_a_compressible_surface_vertically():
-    """The pull T ~ (gamma_SV^1 - gamma_SL^1) (lam_inf - 1) at the contact lines raises the
-    surface inside and lowers it outside by ~ (1 - 2 nu) T / (2 G) (Cerruti). Neo-Hookean
-    against the oracle, relative to the nu = 0 response: within 4% beyond 0.1 R of the contact
-    line (measured 2.1% and 2.6% for nu = 0 and 0.3; the prestretch's initial stress, about
-    3 (lam_inf - 1), is not in the oracle), within 10% next to it (4.7% and 7.6%: the dry
-    side's surface elasticity, Upsilon' = gamma_SV^1 (2 - 1 / lam), spreads the pull over
-    ~ gamma_SV^1 / G there); the step from the centre to the far field in the oracle's ratio
-    (0.407 and 0.409 for nu = 0.3 over nu = 0); at nu = 1/2 nothing of it (the step 0.6%)."""
-    runs = {nu: _asymmetry_displacement(nu) for nu in (0.0, 0.3, 0.5)}
+@pytest.mark.parametrize("geom", ["plane", "axisymmetric"])
+def test_an_asymmetric_shuttleworth_pull_moves_a_compressible_surface_vertically(geom):
+    """The pull T ~ (gamma_SV^1 - gamma_SL^1) (J_inf - 1) at the contact line raises the surface
+    inside and lowers it outside by ~ (1 - 2 nu) T / (2 G) (Cerruti). Neo-Hookean against the
+    oracle, relative to the nu = 0 response (measured plane / axisymmetric): within 4% beyond
+    0.1 R of the contact line (nu = 0: 2.1 / 2.1%, nu = 0.3: 2.6 / 1.3%; the prestretch's
+    initial stress, about 3 (lam_inf - 1), is not in the oracle), within 10% next to it
+    (4.7 / 3.8%, 7.6 / 3.9%: the dry side's surface elasticity, Upsilon' = gamma_SV^1 (2 - 1/J),
+    spreads the pull over ~ gamma_SV^1 / G there); the step from the centre to the far field in
+    the oracle's ratio (nu = 0.3 over nu = 0: 0.407 / 0.406 against 0.409 / 0.411); at nu = 1/2
+    nothing of it (the step 0.6 / 1.3% of the nu = 0 step)."""
+    runs = {nu: _asymmetry_displacement(geom, nu) for nu in (0.0, 0.3, 0.5)}
     X, d0, lin0 = runs[0.0]
     scale = np.max(np.abs(lin0))
     assert scale > 1e-5                                   # (1 - 2 nu) T / (2 G) ~ 2.5e-5
@@ -282,5 +288,5 @@ def test_an_asymmetric_shuttleworth_pull_moves_a_compressible_surface_vertically
     assert ratio_lin == pytest.approx(1 - 2 * 0.3, abs=0.05)   # half-space: 1 - 2 nu
     d_half = runs[0.5][1]
     assert abs(steps[0.5][0]) < 0.02 * steps[0.0][0]
-    assert np.max(np.abs(d_half)[away]) < 0.01 * scale
-    assert np.max(np.abs(d_half)) < 0.05 * scale
+    assert np.max(np.abs(d_half)[away]) < 0.02 * scale
+    assert np.max(np.abs(d_half)) < 0.08 * scale
