@@ -180,6 +180,31 @@ def test_poisson_is_recorded_and_refused_outside_its_range():
         geometry("plane").prestretch(1.2, 0.7)
 
 
+@pytest.mark.parametrize("command", ["equilibrium", "chain"])
+def test_poisson_option_reaches_the_params(monkeypatch, command):
+    """--poisson follows from the field (param(...)): offered by both commands, passed on,
+    refused outside [0, 1/2] with the parameter named."""
+    from click.testing import CliRunner
+
+    import softwet.macro as macro
+    from softwet.cli import main
+    from softwet.errors import ConvergenceError
+
+    seen: dict[str, object] = {}
+
+    def fake(**kw: object) -> None:
+        seen.update(kw)
+        raise ConvergenceError("stop here")
+
+    monkeypatch.setattr(macro, command, fake)
+    runner = CliRunner()
+    assert "--poisson" in runner.invoke(main, ["macro", command, "--help"]).stdout
+    res = runner.invoke(main, ["macro", command, "--poisson", "0.3"])
+    assert "stop here" in res.stderr and seen["params"].poisson == 0.3
+    res = runner.invoke(main, ["macro", command, "--poisson", "0.7"])
+    assert res.exit_code != 0 and "poisson" in res.output + res.stderr
+
+
 def _linear_limit(geom: str, nu: float, levels: int):
     """Constant equal tensions, 90 deg, gamma_LV / G = 0.01 (the incompressible tests' setup)."""
     res = equilibrium(geometry=geom, refine_opts=RefineOptions(levels=levels, ell_resolution=0),
