@@ -11,9 +11,10 @@ mirrors them), y nodes on [-H, 0], every rectangle cut into two triangles (``mes
   (``graded``): ``layer_elements`` uniform rows across H (at least), elements at the contact
   line of length h_cl = min(h, 8R / nx, aspect H / layer_elements) (so no longer than
   ``aspect`` times their height there), growing by ``GROWTH`` per element away from it, up to
-  the far-field W / nx. A thin incompressible layer deforms only within a few H of the contact
-  line (its compliance H^3 k^2 / (3G) vanishes for long waves, macro/linear.py), so the
-  far field can be coarse; the refinement (``refine.py``) resolves the rest.
+  the far-field W / nx or ``FAR_ASPECT`` times their height, whichever is shorter. A thin
+  incompressible layer deforms only within a few H of the contact line (its compliance
+  H^3 k^2 / (3G) vanishes for long waves, macro/linear.py), so the far field can be coarse;
+  the refinement (``refine.py``) resolves the rest.
 """
 
 from __future__ import annotations
@@ -28,9 +29,14 @@ REFERENCE_WIDTH = 8.0
 #: ratio of neighbouring element lengths in x on a graded start grid (smooth enough that the
 #: P2 interpolation error does not jump between columns; 1.25 measured, docs/macro.md)
 GROWTH = 1.25
-#: most start elements (triangles, whole substrate) a thin layer may need; beyond it the depth
-#: (or the width) is refused instead of building a mesh that cannot be solved in reasonable time
-MAX_START_ELEMENTS = 40000
+#: longest start elements anywhere, in units of their height: the far field of a thin layer
+#: coarsens to W / nx only up to this aspect ratio (at 1e-5 R with no bound, aspect 3e4,
+#: Newton failed on the first level; docs/macro.md, Thin layers)
+FAR_ASPECT = 32.0
+#: most start elements (triangles, whole substrate) a thin layer may need, 5x the paper's 2304
+#: (1e-4 R on 8R needs 10048 and converges); beyond it the depth is refused instead of
+#: building a mesh that cannot be solved in reasonable time
+MAX_START_ELEMENTS = 12000
 
 
 def uniform_nodes(R: float, half_width: float, h: float) -> np.ndarray:
@@ -40,21 +46,34 @@ def uniform_nodes(R: float, half_width: float, h: float) -> np.ndarray:
     return np.concatenate([np.linspace(0, R, n1 + 1), np.linspace(R, half_width, n2 + 1)[1:]])
 
 
+def _graded_parts(length: float, h_cl: float, h_far: float,
+                  growth: float) -> tuple[list[float], int, float]:
+    """(growing sizes, number and size of the far elements) of ``graded_sizes``; O(log) work,
+    so that counting the elements of a very thin layer builds no array."""
+    geo: list[float] = []
+    total, s = 0.0, min(h_cl, h_far)
+    while s < h_far and total + s < length:
+        geo.append(s)
+        total += s
+        s *= growth
+    if s >= h_far and length - total > 0.5 * h_far:
+        n = max(1, round((length - total) / h_far))
+        return geo, n, (length - total) / n
+    s = min(s, h_far)             # covers the length: the whole sequence scaled down
+    return [g * length / (total + s) for g in [*geo, s]], 0, 0.0
+
+
 def graded_sizes(length: float, h_cl: float, h_far: float, growth: float = GROWTH) -> np.ndarray:
     """Element lengths from the contact line outwards over ``length``: h_cl growing by
-    ``growth`` per element up to h_far, as many as bring the sum nearest to ``length``, all
-    scaled by one factor so that they fill it exactly (the factor is within 1 +- h_far /
-    (2 length) of 1, and is 1 for the uniform case h_cl = h_far = length / n)."""
-    sizes = [min(h_cl, h_far)]
-    total, s = sizes[0], h_cl
-    while total < length * (1 - 1e-12):
-        s *= growth
-        nxt = min(s, h_far)
-        if total + nxt - length > length - total:   # stopping here is nearer to the length
-            break
-        sizes.append(nxt)
-        total += nxt
-    return np.array(sizes) * (length / total)
+    ``growth`` per element up to h_far, so that they fill ``length`` exactly.
+
+    The elements at the contact line are never longer than planned (its aspect ratio is the
+    bound that matters): if the growth reaches h_far, the far elements take up the misfit
+    (as many as bring them nearest to h_far: within 2/3 and 4/3 of it, or 1/2 and 3/2 for a
+    single one); otherwise the growing sequence that first covers ``length`` is scaled down.
+    """
+    geo, n, far = _graded_parts(length, h_cl, h_far, growth)
+    return np.array(geo + [far] * n)
 
 
 def graded_nodes(R: float, half_width: float, h_cl: float, h_far: float) -> np.ndarray:
@@ -79,6 +98,17 @@ def is_uniform(width: float, depth: float, nx: int, layer_elements: int, aspect:
             and max(1, round(depth / h)) >= layer_elements)
 
 
+def _plan(width: float, depth: float, nx: int, layer_elements: int,
+          aspect: float) -> tuple[bool, float, float, int]:
+    """(uniform, h_cl, h_far, rows) of the start grid (see the module docstring)."""
+    h = width / nx
+    if is_uniform(width, depth, nx, layer_elements, aspect):
+        return True, h, h, max(1, round(depth / h))
+    h_cl = contact_element(width, depth, nx, layer_elements, aspect)
+    ny = max(layer_elements, round(depth / h_cl))
+    return False, h_cl, max(h_cl, min(h, FAR_ASPECT * depth / ny)), ny
+
+
 def start_grid(extent: float, width: float, depth: float, nx: int, layer_elements: int,
                aspect: float, R: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
     """x nodes on [0, extent / 2] and y nodes on [-depth, 0] of the start mesh.
@@ -86,22 +116,24 @@ def start_grid(extent: float, width: float, depth: float, nx: int, layer_element
     ``extent`` is the full extent of the mesh (the plane's width, twice the radius around an
     axis), ``width`` the substrate parameter whose nx elements set h = width / nx.
     """
-    h = width / nx
-    if is_uniform(width, depth, nx, layer_elements, aspect):
-        xr = uniform_nodes(R, extent / 2, h)
-        ny = max(1, round(depth / h))
+    uniform, h_cl, h_far, ny = _plan(width, depth, nx, layer_elements, aspect)
+    if uniform:
+        xr = uniform_nodes(R, extent / 2, h_cl)
     else:
-        h_cl = contact_element(width, depth, nx, layer_elements, aspect)
-        xr = graded_nodes(R, extent / 2, h_cl, h)
-        ny = max(layer_elements, round(depth / h_cl))
+        xr = graded_nodes(R, extent / 2, h_cl, h_far)
     return xr, np.linspace(-depth, 0.0, ny + 1)
 
 
 def start_elements(extent: float, width: float, depth: float, nx: int, layer_elements: int,
-                   aspect: float, full_domain: bool) -> int:
-    """Number of triangles of the start mesh."""
-    xr, ys = start_grid(extent, width, depth, nx, layer_elements, aspect)
-    return 2 * (len(xr) - 1) * (len(ys) - 1) * (2 if full_domain else 1)
+                   aspect: float, full_domain: bool, R: float = 1.0) -> int:
+    """Number of triangles of the start mesh (counted, not built)."""
+    uniform, h_cl, h_far, ny = _plan(width, depth, nx, layer_elements, aspect)
+    if uniform:
+        columns = max(1, round(R / h_cl)) + max(1, round((extent / 2 - R) / h_cl))
+    else:
+        columns = sum(len(g) + n for g, n, _ in (_graded_parts(length, h_cl, h_far, GROWTH)
+                                                 for length in (R, extent / 2 - R)))
+    return 2 * columns * ny * (2 if full_domain else 1)
 
 
 def min_depth(extent: float, width: float, nx: int, layer_elements: int, aspect: float,

@@ -154,7 +154,7 @@ class RefineOptions:
                              "hold the angle and are followed by such a level, without solving "
                              "on them (they only build the mesh; off: solve and mark by the "
                              "indicator, which selects the same elements)")
-    layer_elements: int = param(4, "start-mesh elements across the depth at least: a thinner "
+    layer_elements: int = param(2, "start-mesh elements across the depth at least: a thinner "
                                 "layer (or a substrate wider than 8R) gets a start mesh graded "
                                 "in x (docs/macro.md, Thin layers)", lo=1, hi=64)
     aspect: float = param(4.0, "longest start-mesh elements at the contact line of a thin layer, "
