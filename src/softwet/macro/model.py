@@ -166,9 +166,11 @@ class MacroModel:
         point = ng.comp.DifferentialSymbol(ng.BBND)
         clR = point(definedon=self.mesh.BBoundaries("clR"))
         a = ng.BilinearForm(self.fes)
-        a += ng.Variation(W * ng.dx)
-        a += ng.Variation(e_wet * ng.ds("wet"))
-        a += ng.Variation(e_dry * ng.ds("dry"))
+        # Compile() flattens the expression trees (no C++ compiler; the same numbers to round-off):
+        # around an axis, whose hoop terms make them deep, assembly and residuals get much faster
+        a += ng.Variation(W.Compile() * ng.dx)
+        a += ng.Variation(e_wet.Compile() * ng.ds("wet"))
+        a += ng.Variation(e_dry.Compile() * ng.ds("dry"))
         # eq:work: Laplace pressure along the current normal, lam n = (-y', x'), on the current
         # area; the contact-line pull gamma_LV t along the current contact line. Under gravity
         # the pressure is hydrostatic, p(y) (GravityLoad), with y_cl = U_y(R, 0) extracted below
