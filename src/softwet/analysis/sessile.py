@@ -40,6 +40,10 @@ from softwet.physics import geometry as _geometry
 RTOL, ATOL = 1e-11, 1e-14
 #: the root in log b: brentq's tolerance
 XTOL = 1e-13
+#: the profile fitted to a drop's core (fit_sessile): 1e-9 moved theta_L by < 1e-8 deg
+FIT_RTOL = 1e-9
+#: the fitted apex curvature lies below the circle's: searched down to exp(-FIT_DECADES) times it
+FIT_DECADES = 25.0
 
 
 @dataclass(frozen=True)
@@ -216,19 +220,33 @@ def fit_sessile(x: np.ndarray, y: np.ndarray, bond: float, geometry: str | Geome
     crossing), r (the crossing's distance from the centre), the apex height y_apex and the
     apex curvature b. Raises ValueError if the profile does not reach y_star.
     """
+    from scipy.integrate import solve_ivp
     from scipy.optimize import minimize_scalar
 
     geom = _geometry(geometry)
     xs, ys = np.abs(np.asarray(x, float) - x_center), np.asarray(y, float)
     width = float(xs.max())
 
+    c = 1 if geom.mirrored else 2
+    x_eval, back = np.unique(xs, return_inverse=True)  # both halves of the core: pairs
+
     def depth_at(b: float) -> np.ndarray | None:
-        sol = shoot(b, bond, geom, angle=math.pi / 2, width=width, dense=True)
-        if sol.y[0, -1] < width * (1 - 1e-12):  # vertical before the core's edge: b too large
+        """zeta at xs on the profile of apex curvature b, integrated in x (the core's profile
+        is a graph, phi < pi/2): dzeta/dx = tan(phi), dphi/dx = k_total / cos(phi)."""
+        def rhs(xx: float, yy: np.ndarray) -> list[float]:
+            zeta, phi = yy
+            k = c * b + bond * zeta
+            dphi = (k - math.sin(phi) / xx if xx > 0 else k / 2) if c == 2 else k
+            return [math.tan(phi), dphi / math.cos(phi)]
+
+        def steep(xx: float, yy: np.ndarray) -> float:
+            return yy[1] - 0.49 * math.pi
+        steep.terminal = True
+        sol = solve_ivp(rhs, (0.0, width), [0.0, 0.0], method="DOP853", rtol=FIT_RTOL,
+                        atol=1e-14, t_eval=x_eval, events=steep)
+        if sol.status != 0:  # vertical before the core's edge: b too large
             return None
-        s = np.linspace(0.0, sol.t[-1], 2001)
-        xx, zz = sol.sol(s)[:2]
-        return np.interp(xs, xx, zz)
+        return sol.y[0][back]
 
     def misfit(logb: float) -> float:
         zeta = depth_at(math.exp(logb))
@@ -238,8 +256,8 @@ def fit_sessile(x: np.ndarray, y: np.ndarray, bond: float, geometry: str | Geome
         return float(np.sum((d - d.mean()) ** 2))
 
     b0 = math.log(curvature)
-    res = minimize_scalar(misfit, bounds=(b0 - 25.0, b0 + 1.0), method="bounded",
-                          options={"xatol": 1e-10})
+    res = minimize_scalar(misfit, bounds=(b0 - FIT_DECADES, b0 + 1.0), method="bounded",
+                          options={"xatol": 1e-6})
     b = math.exp(res.x)
     y_apex = float(np.mean(ys + depth_at(b)))
     sol = shoot(b, bond, geom, depth=y_apex - y_star)
