@@ -1,0 +1,93 @@
+"""Gravity in the neo-Hookean model (issue 14): its cost, side by side with Bo = 0.
+
+Run: python benchmarks/bench_gravity.py [--levels 13] [--repeats 2] [--geometry plane]
+13-level equilibria at ell_ec = 0.1 for Bo = 0, 1 and 10, the runs alternating (a shared
+machine's load then falls on all of them); the best wall time of each, its ratio to Bo = 0 (the
+number to compare: target < 1.3), the Newton iterations and factorisations, and the time spent
+in the drop-shape solver (macro/drop.py, called at every residual and Jacobian). Prints a
+markdown table for docs/macro.md (Gravity).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import platform
+import time
+
+from softwet.macro import RefineOptions, equilibrium
+from softwet.macro import model as macro_model
+
+
+class DropTimer:
+    """Counts the calls of GravityLoad.update and their time."""
+
+    def __init__(self) -> None:
+        self.calls, self.seconds = 0, 0.0
+        self._orig = macro_model.GravityLoad.update
+        timer = self
+
+        def update(load, theta, r, surface=False):
+            t = time.perf_counter()
+            try:
+                return timer._orig(load, theta, r, surface)
+            finally:
+                timer.calls += 1
+                timer.seconds += time.perf_counter() - t
+
+        macro_model.GravityLoad.update = update
+
+    def reset(self) -> tuple[int, float]:
+        out = (self.calls, self.seconds)
+        self.calls, self.seconds = 0, 0.0
+        return out
+
+
+def side_by_side(geometry: str, levels: int, repeats: int, bonds=(0.0, 1.0, 10.0)) -> None:
+    timer = DropTimer()
+    ro = RefineOptions(levels=levels)
+    best: dict[float, float] = {}
+    last, drop = {}, {}
+    for _ in range(repeats):
+        for bo in bonds:
+            timer.reset()
+            t = time.perf_counter()
+            last[bo] = equilibrium(ell_ec=0.1, bond=bo, geometry=geometry, refine_opts=ro)
+            best[bo] = min(best.get(bo, math.inf), time.perf_counter() - t)
+            drop[bo] = timer.reset()
+    print(f"\n## gravity, {geometry}, {levels} levels, ell_ec = 0.1 (best of {repeats}, "
+          f"alternating)\n")
+    print("| Bo | s | ratio | dofs | Newton its | Jacobians | drop solves | drop s | theta_L [deg] | "
+          "apex height [R] | volume | ridge height [R] |\n|" + "---|" * 12)
+    for bo, r in last.items():
+        stats = r._solver.newton_stats
+        its = sum(s.iterations for s in stats)
+        jac = sum(s.jacobians for s in stats)
+        calls, secs = drop[bo]
+        print(f"| {bo:g} | {best[bo]:.1f} | {best[bo] / best[bonds[0]]:.2f} | {r.dofs} | {its} | "
+              f"{jac} | {calls} | {secs:.2f} | {r.theta_L_deg:.6f} | {r.apex_height:.6f} | "
+              f"{r.volume:.6f} | {r.ridge_height:.8f} |")
+    r0 = last[0.0] if 0.0 in last else None
+    if r0 is not None:   # the Bo = 0 volume's trapezoid against the exact depression integral
+        sol, th = r0._solver, math.radians(r0.theta_L_deg)
+        exact = (sol.params.geom.cap_volume(r0.r, th)
+                 + sol.model.wet_integrals(sol.gf)["depression"])
+        print(f"\nBo = 0 volume: {r0.volume:.8f} (trapezoid, as reported), {exact:.8f} (exact "
+              f"quadrature of the P2 surface, as at Bo > 0): {r0.volume / exact - 1:+.2e}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--levels", type=int, default=13)
+    ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument("--geometry", choices=("plane", "axisymmetric", "both"), default="both")
+    a = ap.parse_args()
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, load "
+          f"{os.getloadavg()[0]:.1f} (shared: compare the ratios, not the seconds)")
+    for g in (("plane", "axisymmetric") if a.geometry == "both" else (a.geometry,)):
+        side_by_side(g, a.levels, a.repeats)
+
+
+if __name__ == "__main__":
+    main()
