@@ -167,3 +167,25 @@ def test_a_thin_layer_does_not_feel_the_width():
     narrow, wide = (equilibrium(ell_ec=0.1, depth=0.02, width=w) for w in (8.0, 64.0))
     assert abs(narrow.theta_L_deg - wide.theta_L_deg) < 1e-3
     assert abs(narrow.ridge_height - wide.ridge_height) < 1e-6
+
+
+def test_the_command_line_takes_thin_layers_and_refuses_too_thin_ones():
+    """--depth, --layer-elements and --aspect reach the start mesh; a too thin layer exits
+    with status 2 naming the depth and its range."""
+    import json
+
+    from click.testing import CliRunner
+
+    from softwet.cli import main
+
+    run = CliRunner().invoke(main, ["macro", "equilibrium", "--depth", "0.05", "--levels", "0",
+                                    "--ell-resolution", "0", "--layer-elements", "3",
+                                    "--aspect", "2", "--json"])
+    assert run.exit_code == 0, run.output
+    out = json.loads(run.stdout)
+    assert out["params"]["depth"] == 0.05
+    assert out["elements"] == start_elements(8.0, 8.0, 0.05, RO.nx, 3, 2.0, False)
+    bad = CliRunner().invoke(main, ["macro", "equilibrium", "--depth", "1e-5", "--width", "64",
+                                    "--levels", "0"])
+    assert bad.exit_code == 2 and "depth" in bad.stderr and "depth >=" in bad.stderr
+    assert "Traceback" not in bad.output
