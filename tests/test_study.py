@@ -1,5 +1,5 @@
-"""``softwet study transition-3d`` (issue 13): the cases (fast), then the quick study end to end
-(slow: python -m pytest -m slow)."""
+"""``softwet study transition-3d`` (issue 13) and ``substrates`` (issue 14): the cases (fast),
+then the quick studies end to end (slow: python -m pytest -m slow)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pytest
 from click.testing import CliRunner
 
 from softwet.cli import main
-from softwet.reproduce import fig4, runner, transition3d
+from softwet.reproduce import fig4, runner, substrates, transition3d
 from softwet.reproduce.base import RATIOS
 
 
@@ -70,3 +70,42 @@ def test_the_soft_limit_pair_refuses_a_round_drop():
 
     with pytest.raises(ParameterError, match="geometry"):
         soft_limit_pair(geometry="axisymmetric")
+
+
+def test_substrate_cases_change_one_parameter_of_fig4s_chain():
+    for quick in (False, True):
+        ref = {c.name: c for c in fig4.cases(quick)}[
+            fig4.case_name(substrates.RATIO, substrates.LAM, "nh", quick)]
+        mine = {c.name: c for c in substrates.cases(quick)}
+        assert mine[ref.name] == ref                   # the reference is fig4's: computed once
+        n_variants = sum(len(v) - 1 for v in substrates.VARIANTS.values())
+        assert len(mine) == 1 + n_variants
+        for param, values in substrates.VARIANTS.items():
+            for value in values[1:]:
+                case = mine[substrates.case_name(param, value, quick)]
+                assert case.task == ref.task
+                assert case.kwargs == ref.kwargs | {param: value, "until_lost": True}
+    # every variant is a valid neo-Hookean parameter set (the sweep would fail late otherwise)
+    from softwet.macro import MacroParams
+
+    for c in substrates.cases(False):
+        kw = {k: v for k, v in c.kwargs.items()
+              if k not in ("ell_ec_values", "levels", "ell_resolution", "until_lost")}
+        MacroParams().with_(**kw)
+
+
+@pytest.mark.slow
+def test_study_substrates_quick(tmp_path: Path):
+    out = tmp_path / "study"
+    res = CliRunner().invoke(main, ["study", "substrates", "--quick", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    entry = json.loads((out / "checks.json").read_text())["figures"]["substrates"]
+    c = entry["checks"]
+    assert entry["status"] == "ok" and c["all_rigid_ok"]
+    assert (out / "substrates.nc").stat().st_size > 0
+    # the quick chains start at ell_ec = 1e-2: rigid for every drop but the heaviest
+    assert "bond1_rigid_ok" in c and "bond10_rigid_ok" not in c
+    # the soft limit is Neumann's: the substrate's compressibility hardly moves it (0.03 deg
+    # measured), while a 0.1 R layer is still far from it at ell_ec / r ~ 70
+    assert abs(c["poisson0_theta_soft"] - c["poisson0.5_theta_soft"]) < 0.2
+    assert c["depth0.1_theta_soft"] - c["poisson0.5_theta_soft"] > 3

@@ -114,12 +114,15 @@ def _study_names() -> tuple[str, ...]:
 @_sweep_options("study")
 def study_cmd(studies: tuple[str, ...], out_dir: Path, quick: bool, workers: int,
               scheduler: str | None, scheduler_security: str | None, resume: bool) -> None:
-    """Studies beyond the paper (STUDIES: transition-3d), on the engine of ``reproduce``.
+    """Studies beyond the paper (STUDIES: transition-3d, substrates), on the engine of
+    ``reproduce``.
 
     transition-3d: theta_L against ell_ec / r for the three asymmetries and lam_inf = 1, 1.2,
-    both models, plane and axisymmetric (docs/studies.md). The same outputs as ``reproduce``:
-    OUT/<study>.png/.pdf/.nc, OUT/checks.json, the cases in OUT/sweep (the plane cases are
-    fig4's: with the same OUT and --resume, a reproduce run's cases are reused).
+    both models, plane and axisymmetric. substrates: theta_L and the ridge height against
+    ell_ec / r of the neo-Hookean drop for Poisson ratios 1/2, 0.3, 0, depths 8, 1, 0.1 R and
+    Bond numbers 0, 0.1, 1, 10 (docs/studies.md). The same outputs as ``reproduce``:
+    OUT/<study>.png/.pdf/.nc, OUT/checks.json, the cases in OUT/sweep (cases shared with fig4
+    have its names: with the same OUT and --resume, a reproduce run's cases are reused).
     """
     _run(list(dict.fromkeys(n.lower() for n in studies)), out_dir, quick, workers, scheduler,
          scheduler_security, resume)

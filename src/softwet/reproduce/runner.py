@@ -24,7 +24,8 @@ from softwet.reproduce.base import Figure
 #: the figures softwet reproduces, in the paper's order (softwet.reproduce.<name>.FIGURE)
 FIGURE_NAMES = ("fig1", "fig4", "fig5", "fig6", "fig7", "fig8")
 #: studies beyond the paper (``softwet study``): name -> module with its FIGURE, made alike
-STUDIES = {"transition-3d": "softwet.reproduce.transition3d"}
+STUDIES = {"transition-3d": "softwet.reproduce.transition3d",
+           "substrates": "softwet.reproduce.substrates"}
 CHECKS = "checks.json"
 SWEEP = "sweep"
 MODELS = ("nh", "meso")
