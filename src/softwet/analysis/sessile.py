@@ -44,6 +44,8 @@ XTOL = 1e-13
 FIT_RTOL = 1e-9
 #: the fitted apex curvature lies below the circle's: searched down to exp(-FIT_DECADES) times it
 FIT_DECADES = 25.0
+#: Gauss-Newton iterations of the fit before the scalar search takes over
+FIT_ITER = 12
 
 
 @dataclass(frozen=True)
@@ -230,36 +232,72 @@ def fit_sessile(x: np.ndarray, y: np.ndarray, bond: float, geometry: str | Geome
     c = 1 if geom.mirrored else 2
     x_eval, back = np.unique(xs, return_inverse=True)  # both halves of the core: pairs
 
-    def depth_at(b: float) -> np.ndarray | None:
-        """zeta at xs on the profile of apex curvature b, integrated in x (the core's profile
-        is a graph, phi < pi/2): dzeta/dx = tan(phi), dphi/dx = k_total / cos(phi)."""
+    def depth_at(b: float, sensitivity: bool = False) -> tuple[np.ndarray, np.ndarray] | None:
+        """zeta at xs on the profile of apex curvature b, and d zeta / d log b (the variational
+        equation) with ``sensitivity``, integrated in x (the core's profile is a graph, phi <
+        pi/2): dzeta/dx = tan(phi), dphi/dx = K / cos(phi), K = c b + Bo zeta - (c - 1)
+        sin(phi) / x (K / c on the axis)."""
         def rhs(xx: float, yy: np.ndarray) -> list[float]:
-            zeta, phi = yy
+            zeta, phi = yy[0], yy[1]
             k = c * b + bond * zeta
-            dphi = (k - math.sin(phi) / xx if xx > 0 else k / 2) if c == 2 else k
-            return [math.tan(phi), dphi / math.cos(phi)]
+            cos = math.cos(phi)
+            if c == 2:
+                k_x = k - math.sin(phi) / xx if xx > 0 else k / 2
+            else:
+                k_x = k
+            out = [math.tan(phi), k_x / cos]
+            if sensitivity:  # (zeta_b, phi_b) = d(zeta, phi)/d log b
+                zb, pb = yy[2], yy[3]
+                dk = c * b + bond * zb - ((c - 1) * cos * pb / xx if xx > 0 else b)
+                out += [pb / cos**2, dk / cos + k_x * math.sin(phi) / cos**2 * pb]
+            return out
 
         def steep(xx: float, yy: np.ndarray) -> float:
             return yy[1] - 0.49 * math.pi
         steep.terminal = True
-        sol = solve_ivp(rhs, (0.0, width), [0.0, 0.0], method="DOP853", rtol=FIT_RTOL,
-                        atol=1e-14, t_eval=x_eval, events=steep)
+        y0 = [0.0] * (4 if sensitivity else 2)
+        # the step size is controlled on the profile only: the sensitivity only steers the
+        # iteration, whose end the profile's misfit decides
+        atol = [1e-14, 1e-14, 1e30, 1e30][: len(y0)]
+        sol = solve_ivp(rhs, (0.0, width), y0, method="DOP853", rtol=FIT_RTOL, atol=atol,
+                        t_eval=x_eval, events=steep)
         if sol.status != 0:  # vertical before the core's edge: b too large
             return None
-        return sol.y[0][back]
+        return sol.y[0][back], (sol.y[2][back] if sensitivity else np.zeros_like(xs))
 
     def misfit(logb: float) -> float:
-        zeta = depth_at(math.exp(logb))
-        if zeta is None:
+        got = depth_at(math.exp(logb))
+        if got is None:
             return math.inf
-        d = ys + zeta
+        d = ys + got[0]
         return float(np.sum((d - d.mean()) ** 2))
 
+    # Gauss-Newton in log b from the circle's curvature (the residual is ys + zeta - mean,
+    # its Jacobian the centred sensitivity); a flat apex (b -> 0, where the core no longer
+    # depends on b) or a failure falls back to a bounded scalar search
     b0 = math.log(curvature)
-    res = minimize_scalar(misfit, bounds=(b0 - FIT_DECADES, b0 + 1.0), method="bounded",
-                          options={"xatol": 1e-6})
-    b = math.exp(res.x)
-    y_apex = float(np.mean(ys + depth_at(b)))
+    t, b = b0, None
+    for _ in range(FIT_ITER):
+        got = depth_at(math.exp(t), sensitivity=True)
+        if got is None:
+            break
+        d, jac = ys + got[0], got[1]
+        d, jac = d - d.mean(), jac - jac.mean()
+        jj = float(np.dot(jac, jac))
+        if not jj > 0:
+            break
+        step = -float(np.dot(jac, d)) / jj
+        t += max(-2.0, min(2.0, step))
+        if abs(step) < 1e-9:
+            b = math.exp(t)
+            break
+        if t < b0 - FIT_DECADES:
+            break
+    if b is None:
+        res = minimize_scalar(misfit, bounds=(b0 - FIT_DECADES, b0 + 1.0), method="bounded",
+                              options={"xatol": 1e-6})
+        b = math.exp(res.x)
+    y_apex = float(np.mean(ys + depth_at(b)[0]))
     sol = shoot(b, bond, geom, depth=y_apex - y_star)
     if sol.y[1, -1] < (y_apex - y_star) * (1 - 1e-9):
         raise ValueError("the fitted Young-Laplace profile does not reach the ridge tip height")
