@@ -217,8 +217,9 @@ def fit_sessile(x: np.ndarray, y: np.ndarray, bond: float, geometry: str | Geome
     softwet.analysis.liquid_angle without gravity, which it replaces for bond > 0).
 
     The profile is symmetric about ``x_center``; its apex curvature b is fitted in log b by
-    least squares, the apex height eliminated in closed form (the mean offset), starting from
-    ``curvature`` (the fitted circle's 1 / R). Returns theta_L_deg (the profile's angle at the
+    least squares (Gauss-Newton from ``curvature``, the fitted circle's 1 / R, with the
+    profile's sensitivity to log b; a bounded scalar search where that fails), the apex height
+    eliminated in closed form (the mean offset). Returns theta_L_deg (the profile's angle at the
     crossing), r (the crossing's distance from the centre), the apex height y_apex and the
     apex curvature b. Raises ValueError if the profile does not reach y_star.
     """

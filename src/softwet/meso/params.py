@@ -175,7 +175,8 @@ class MesoParams:
                            choices=tuple(POTENTIALS))
     bond: float = param(0.0, "Bond number rho g R^2 / gamma_LV of the drop, R = 1 the reference "
                         "half-width (0: no gravity; docs/meso.md, Gravity)", lo=0, hi=100,
-                        why="tested up to r / l_c = 10, as in the neo-Hookean model")
+                        why="the range tested against the Young-Laplace oracle (docs/meso.md, "
+                        "Gravity), as in the neo-Hookean model")
     layer_depth: float | None = param(
         None, "depth H of a thin bonded layer [drop units], mapped to Winkler stiffnesses; "
         "ell_ec is then gamma_LV / (G R) (docs/meso.md, Thin layers) [default: no layer, "
