@@ -16,9 +16,9 @@ from softwet import vocabulary
 SRC = Path(__file__).parents[1] / "src" / "softwet"
 DOCS = Path(__file__).parents[1] / "docs"
 #: bottom to top; a module may import its own package and the layers below (docs/architecture.md)
-LAYERS = (("errors", "lazy", "signals"), ("parameters", "vocabulary"), ("solvers",), ("physics",),
-          ("io", "analysis"), ("meso", "macro"), ("compare",), ("sweep", "plots"), ("reproduce",),
-          ("cli",))
+LAYERS = (("errors", "lazy", "signals"), ("parameters", "vocabulary"), ("solvers", "units"),
+          ("physics",), ("io", "analysis"), ("meso", "macro"), ("compare",), ("sweep", "plots"),
+          ("reproduce",), ("cli",))
 
 
 def _unit(module: str) -> str:
@@ -111,8 +111,8 @@ def test_no_import_cycles() -> None:
 ])
 def test_light_entry_points_do_not_load_the_solvers(code: str) -> None:
     probe = (f"import sys\ntry:\n    {code}\nexcept SystemExit:\n    pass\n"
-             "heavy = [m for m in ('ngsolve', 'sympy', 'scipy', 'xarray', 'sksundae', 'distributed')"
-             " if m in sys.modules]\nprint('HEAVY:' + ','.join(heavy))")
+             "heavy = [m for m in ('ngsolve', 'sympy', 'scipy', 'xarray', 'sksundae', 'distributed',"
+             " 'pint') if m in sys.modules]\nprint('HEAVY:' + ','.join(heavy))")
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
     assert "HEAVY:\n" in out.stdout + "\n" and out.stdout.rstrip().endswith("HEAVY:"), out.stdout
 
