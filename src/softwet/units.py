@@ -144,6 +144,11 @@ class Row:
     name: str        # the dimensionless parameter set
     value: Any
 
+    @property
+    def source(self) -> str:
+        """The input that fixes the group (the first one named)."""
+        return self.inputs.split(" = ", 1)[0]
+
 
 @dataclass(frozen=True)
 class Conversion:
@@ -223,8 +228,13 @@ def _ratio(a: Any, b: Any) -> float:
     return float((a / b).to("dimensionless").magnitude)
 
 
+def _text(q: Any) -> str:
+    """A quantity as short ASCII text ('50 um', '9.80665 m/s**2')."""
+    return f"{q.magnitude:.10g} {format(q.units, '~C')}".replace("\u00b5", "u").strip()
+
+
 def _show(name: str, raw: Any, q: Any) -> str:
-    text = raw.strip() if isinstance(raw, str) else format(q, "~C")
+    text = raw.strip() if isinstance(raw, str) else _text(q)
     return f"{name} = {text}"
 
 
@@ -313,7 +323,7 @@ def convert(model: str, geometry: str = "plane", **inputs: Any) -> Conversion:
         if name in q:
             need(name, "radius")
             params[name] = _ratio(q[name], R)
-            rows.append(Row(_show(name, raw[name], q[name]) + f", radius = {R:~C}",
+            rows.append(Row(_show(name, raw[name], q[name]) + f", radius = {_text(R)}",
                             f"{name} / R", name, params[name]))
     if "volume" in q:
         need("volume", "radius")
@@ -338,7 +348,7 @@ def convert(model: str, geometry: str = "plane", **inputs: Any) -> Conversion:
                                  "modulus (docs/meso.md, Thin layers)")
         params["ell_ec"] = _ratio(gamma, q["shear_modulus"] * R)
         rows.append(Row(f"{_show('shear_modulus', raw['shear_modulus'], q['shear_modulus'])}, "
-                        f"radius = {R:~C}", "ell_ec = gamma_LV / (G R)", "ell_ec",
+                        f"radius = {_text(R)}", "ell_ec = gamma_LV / (G R)", "ell_ec",
                         params["ell_ec"]))
     if "winkler_stiffness" in q:
         both("winkler_stiffness", "ell_ec", "ell_ec")
@@ -350,7 +360,7 @@ def convert(model: str, geometry: str = "plane", **inputs: Any) -> Conversion:
         kappa = q["winkler_stiffness"]
         params["ell_ec"] = math.sqrt(_ratio(gamma, kappa * R**2))
         rows.append(Row(f"{_show('winkler_stiffness', raw['winkler_stiffness'], kappa)}, "
-                        f"radius = {R:~C}", "ell_ec = sqrt(gamma_LV / kappa) / R", "ell_ec",
+                        f"radius = {_text(R)}", "ell_ec = sqrt(gamma_LV / kappa) / R", "ell_ec",
                         params["ell_ec"]))
     # the liquid's weight: the Bond number (MacroParams.bond, MesoParams.bond)
     if "gravity" in q and "density" not in q:
@@ -362,9 +372,9 @@ def convert(model: str, geometry: str = "plane", **inputs: Any) -> Conversion:
         need("density", "radius")
         g = q.get("gravity", ureg.Quantity(STANDARD_GRAVITY))
         params["bond"] = _ratio(q["density"] * g * R**2, gamma)
-        shown = _show("gravity", raw["gravity"], g) if "gravity" in q else f"gravity = {g:~C}"
+        shown = _show("gravity", raw["gravity"], g) if "gravity" in q else f"gravity = {_text(g)}"
         rows.append(Row(f"{_show('density', raw['density'], q['density'])}, {shown}, "
-                        f"radius = {R:~C}", "bond = rho g R^2 / gamma_LV", "bond",
+                        f"radius = {_text(R)}", "bond = rho g R^2 / gamma_LV", "bond",
                         params["bond"]))
     if R is not None:
         rows.append(Row(_show("radius", raw["radius"], R), "the unit of length", "R", 1.0))
@@ -403,10 +413,10 @@ def _check_dimension(name: str, given: Any, value: Any, dim: str, geometry: str)
         ok = value.dimensionality == ureg.get_dimensionality(DIMENSIONALITY[dim][0])
     if ok:
         return
-    why = f"{value:~C} has the dimension {value.dimensionality}"
+    why = f"{_text(value)} has the dimension {value.dimensionality}"
     if dim == "stiffness" and value.dimensionality == ureg.get_dimensionality(
             DIMENSIONALITY["pressure"][0]):
-        why = (f"{value:~C} has the units of a modulus; the Winkler stiffness kappa is a "
+        why = (f"{_text(value)} has the units of a modulus; the Winkler stiffness kappa is a "
                "pressure per length (N/m^3, Pa/m); for a modulus give shear_modulus with "
                "layer_depth")
     noun = {"stiffness": "Winkler stiffness"}.get(dim, dim)

@@ -80,7 +80,8 @@ def _load_config(ctx: click.Context, param: click.Parameter, value: Path | None)
             config = load_config(value, list(params), getattr(ctx.command, "tables", {}))
         for name, v in config.items():  # TOML has numbers and booleans: a string is not one
             kind = getattr(params[name].type, "spec", None)
-            if kind is not None and isinstance(v, str) and kind.kind is not str:
+            units = getattr(params[name].type, "units", False)  # '3 kPa' (softwet.units)
+            if kind is not None and isinstance(v, str) and kind.kind is not str and not units:
                 raise UserError(f"{value}: {name} = {v!r} is a string; expected "
                                 f"{kind.allowed(name)}")
         ctx.default_map = {**(ctx.default_map or {}), **config}
@@ -159,6 +160,13 @@ def output_options(f: Callable) -> Callable:
 
 def write_outputs(ds: Any, out: Path | None, plot: Path | None, plotter: Callable) -> None:
     """Write the result and its figure; each file is checked to be there afterwards."""
+    from softwet.cli.units import conversion
+
+    conv = conversion()
+    if conv is not None:  # inputs with units: NAME_si beside the dimensionless variables
+        from softwet.io.netcdf import with_si
+
+        ds = with_si(ds, conv.scales(), conv.attrs())
     if out is not None:
         from softwet.io.netcdf import write_netcdf
 
@@ -180,8 +188,12 @@ def wrote(path: Path | str) -> None:
 
 
 def echo_json(obj: Any) -> None:
-    """Strict JSON on stdout (numpy numbers as numbers, NaN as null)."""
-    click.echo(dumps(obj))
+    """Strict JSON on stdout (numpy numbers as numbers, NaN as null); a summary of inputs
+    with units gets ``si``: {name: [SI value, units]}."""
+    from softwet.cli.units import si_values
+
+    si = si_values(obj) if isinstance(obj, dict) else {}
+    click.echo(dumps({**obj, "si": si} if si else obj))
 
 
 def fmt(v: Any) -> str:
@@ -190,9 +202,13 @@ def fmt(v: Any) -> str:
 
 def print_table(summary: dict[str, Any], rows: tuple[tuple[str, str], ...], width: int = 32) -> None:
     """``label value`` lines of the keys in ``rows`` that the summary has."""
+    from softwet.cli.units import si_values
+
+    si = si_values(summary)  # inputs with units: the SI value beside the dimensionless one
     for key, label in rows:
         if key in summary:
-            click.echo(f"  {label:<{width}} {fmt(summary[key])}")
+            extra = f"   ({si[key][0]:.6g} {si[key][1]})" if key in si else ""
+            click.echo(f"  {label:<{width}} {fmt(summary[key])}{extra}")
 
 
 #: printed by the human-readable summaries of both models (softwet.vocabulary names)

@@ -22,6 +22,7 @@ from softwet.cli.common import (
     wrote,
 )
 from softwet.cli.options import OptionGroup, SpecType
+from softwet.cli.units import UNITS, convert_options, explain_option
 from softwet.macro.params import NEWTON, MacroParams, RefineOptions
 from softwet.parameters import specs
 from softwet.physics import SurfaceEnergies
@@ -40,7 +41,9 @@ EXTRA = (("substrate_area_change", "relative substrate area change"),
 
 
 def macro_setup(kw: dict[str, Any], model: OptionGroup = MODEL) -> dict[str, Any]:
-    """Pop the macro options from ``kw``: params, refine_opts and newton_opts keywords."""
+    """Pop the macro options from ``kw``: params, refine_opts and newton_opts keywords (inputs
+    with units converted first)."""
+    convert_options(kw, "macro", SURFACE, model)
     return {"params": model.collect(kw, surface=SURFACE.collect(kw)),
             "refine_opts": REFINE.collect(kw), "newton_opts": SOLVER.collect(kw)}
 
@@ -65,7 +68,8 @@ def macro() -> None:
 
 
 @macro.command("equilibrium", cls=Command)
-@parameter_options(SURFACE, MODEL, REFINE, SOLVER)
+@parameter_options(SURFACE, MODEL, REFINE, SOLVER, UNITS["macro"])
+@explain_option
 @output_options
 @click.option("--vtk", type=click.Path(dir_okay=False, path_type=Path),
               help="write the deformed mesh and fields for ParaView (.vtu)")
@@ -120,7 +124,8 @@ def macro_equilibrium_cmd(out: Path | None, plot: Path | None, vtk: Path | None,
 @click.option("--until-lost", is_flag=True,
               help="end the chain where the equilibrium ends (e.g. theta_L -> 0 when the tip's "
               "Neumann triangle closes) instead of failing there")
-@parameter_options(SURFACE, CHAIN_MODEL, REFINE, SOLVER)
+@parameter_options(SURFACE, CHAIN_MODEL, REFINE, SOLVER, UNITS["macro"])
+@explain_option
 @output_options
 def macro_chain_cmd(ell_ec_start: float, ell_ec_stop: float, points: int, until_lost: bool,
                     out: Path | None, plot: Path | None, **kw: Any) -> None:

@@ -24,6 +24,7 @@ from softwet.cli.common import (
     wrote,
 )
 from softwet.cli.options import OptionGroup
+from softwet.cli.units import UNITS, convert_options, explain_option
 from softwet.meso.integrate import StepOptions
 from softwet.meso.mesh import MeshOptions
 from softwet.meso.options import NEWTON, InitialCondition, Kinetics, RunOptions
@@ -41,8 +42,11 @@ STEP = OptionGroup(StepOptions, table="step")
 _BAR = "{desc}: {percentage:3.0f}%|{bar}| {elapsed}{postfix}"
 
 
-def model_setup(kw: dict[str, Any], solver: bool = True) -> dict[str, Any]:
-    """Pop the model options from ``kw``: the params, mesh [and solver] keywords."""
+def model_setup(kw: dict[str, Any], solver: bool = True, varied: str | None = None
+                ) -> dict[str, Any]:
+    """Pop the model options from ``kw``: the params, mesh [and solver] keywords (inputs with
+    units converted first; ``varied``: the parameter a branch sets)."""
+    convert_options(kw, "meso", SURFACE, MODEL, varied=varied)
     out = {"params": MODEL.collect(kw, surface=SURFACE.collect(kw)), "mesh": MESH.collect(kw)}
     if solver:
         out["solver"] = SOLVER.collect(kw)
@@ -61,7 +65,8 @@ def print_summary(summary: dict[str, Any]) -> None:
 
 
 @meso.command("equilibrium", cls=Command)
-@parameter_options(SURFACE, MODEL, MESH, SOLVER)
+@parameter_options(SURFACE, MODEL, MESH, SOLVER, UNITS["meso"])
+@explain_option
 @output_options
 @click.option("--json", "as_json", is_flag=True, help="print the results as one JSON object")
 def equilibrium_cmd(out: Path | None, plot: Path | None, as_json: bool, **kw: Any) -> None:
@@ -95,7 +100,8 @@ def equilibrium_cmd(out: Path | None, plot: Path | None, as_json: bool, **kw: An
               help="at least this many points between start and stop")
 @click.option("--max-step", type=click.FloatRange(min=0, min_open=True), default=None,
               help="largest step per point (in log ell_ec for ell-ec)")
-@parameter_options(SURFACE, MODEL, MESH, SOLVER)
+@parameter_options(SURFACE, MODEL, MESH, SOLVER, UNITS["meso"])
+@explain_option
 @output_options
 def branch_cmd(param: str, start: float, stop: float, points: int, max_step: float | None,
                out: Path | None, plot: Path | None, **kw: Any) -> None:
@@ -119,7 +125,7 @@ def branch_cmd(param: str, start: float, stop: float, points: int, max_step: flo
             bar.set_postfix({k: f"{info[k]:.4g}" for k in (name, "theta_L_deg") if k in info})
 
         ds = branch(param=name, start=start, stop=stop, max_step=max_step, min_points=points,
-                    progress=progress, **model_setup(kw))
+                    progress=progress, **model_setup(kw, varied=name))
     with user_errors():
         write_outputs(ds, out, plot, plot_branch)
     theta = ds["theta_L_deg"].values
@@ -136,7 +142,8 @@ EVOLVE_MODEL = OptionGroup(MesoParams, exclude=("full_domain",))  # a run is on 
 
 
 @meso.command("evolve", cls=Command)
-@parameter_options(SURFACE, EVOLVE_MODEL, MESH, KINETICS, INITIAL, RUN, STEP)
+@parameter_options(SURFACE, EVOLVE_MODEL, MESH, KINETICS, INITIAL, RUN, STEP, UNITS["meso"])
+@explain_option
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), required=True,
               help="NetCDF file, written while the run goes on")
 @click.option("--checkpoint", type=click.Path(dir_okay=False, path_type=Path), default=None,
@@ -165,6 +172,7 @@ def evolve_cmd(out: Path, checkpoint: Path | None, resume: bool, overwrite: bool
         raise UserError("give either --resume or --overwrite, not both")
     check_outputs(out=out, checkpoint=checkpoint)
     with user_errors():
+        convert_options(kw, "meso", SURFACE, EVOLVE_MODEL)
         surface = SURFACE.collect(kw)
         params = EVOLVE_MODEL.collect(kw, surface=surface)
         mesh = MESH.collect(kw)

@@ -19,17 +19,24 @@ import click
 
 from softwet.errors import ParameterError
 from softwet.parameters import Spec, specs
+from softwet.units import DIMENSIONS, looks_physical, parse
 
 
 class SpecType(click.ParamType):
     """Converts an option's value and checks it against its Spec."""
 
-    def __init__(self, spec: Spec, field: str) -> None:
+    def __init__(self, spec: Spec, field: str, units: bool = False) -> None:
         self.spec, self.field = spec, field
+        self.units = units  # a quantity with units is accepted (softwet.units, checked later)
         self.name = spec.kind.__name__ if spec.choices is None else "|".join(spec.choices)
 
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
         spec = self.spec
+        if self.units and looks_physical(value):  # '3 kPa': converted by cli.units
+            try:
+                return parse(self.field, value)
+            except ParameterError as err:
+                self.fail(str(err), param, ctx)
         if isinstance(value, str):
             try:
                 if spec.kind is list:
@@ -99,8 +106,10 @@ class OptionGroup:
                 out.append(click.option(flag, dest, type=click.Choice(spec.choices),
                                         default=default, help=spec.help + shown))
             else:
-                out.append(click.option(flag, dest, type=SpecType(spec, name), default=default,
-                                        help=spec.help + shown))
+                units = name in DIMENSIONS and spec.kind is float
+                out.append(click.option(flag, dest, type=SpecType(spec, name, units),
+                                        default=default, help=spec.help + shown
+                                        + (" (or with units)" if units else "")))
         return out
 
     def collect(self, kw: dict[str, Any], base: Any = None, **extra: Any) -> Any:

@@ -5,5 +5,6 @@
 
 from softwet.lazy import lazy_exports
 
-__all__ = ["read_netcdf", "write_netcdf"]
-__getattr__ = lazy_exports(__name__, {"read_netcdf": "netcdf", "write_netcdf": "netcdf"})
+__all__ = ["read_netcdf", "write_netcdf", "with_si"]
+__getattr__ = lazy_exports(__name__, {"read_netcdf": "netcdf", "write_netcdf": "netcdf",
+                                      "with_si": "netcdf"})

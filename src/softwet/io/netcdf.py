@@ -8,7 +8,9 @@ The rule (CF conventions):
 * parameters are attributes, bools as 0/1, None left out; solver statistics are attributes
   prefixed ``stats_``; ``kind`` says what the file holds (meso_equilibrium, macro_equilibrium,
   meso_branch, macro_chain, meso_evolve) and ``model`` which model made it;
-* profiles are variables on named coordinates (``x``, ``x_mid``, ``X``, ``time``, ...).
+* profiles are variables on named coordinates (``x``, ``x_mid``, ``X``, ``time``, ...);
+* where the inputs had units (softwet.units), ``with_si`` adds ``NAME_si`` in SI units beside
+  every variable of a physical dimension (length, tension, pressure, energy, volume).
 
 ``write_netcdf`` writes atomically (softwet.io.files); ``read_netcdf`` reads a whole file into
 memory, closes it and translates the names of files written before softwet.vocabulary.
@@ -17,6 +19,7 @@ memory, closes it and translates the names of files written before softwet.vocab
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from numbers import Number
 from pathlib import Path
 from typing import Any
@@ -85,6 +88,26 @@ def sequence_dataset(kind: str, model: str, rows: list[dict[str, Any]], params: 
     a |= netcdf_attrs(attrs or {})
     a |= {"kind": kind, "model": model, "param": param, "softwet_version": softwet.__version__}
     return xr.Dataset(variables, coords={"point": np.arange(len(rows)), **(coords or {})}, attrs=a)
+
+
+def with_si(ds: xr.Dataset, scales: Mapping[str, tuple[float, str]],
+            attrs: Mapping[str, Any] | None = None) -> xr.Dataset:
+    """``ds`` with a variable ``NAME_si`` beside every variable or coordinate whose
+    ``dimension`` (softwet.vocabulary) has a scale: its value times the scale, with the scale's
+    CF ``units``. ``scales``: {dimension: (SI value of the model's unit, units)}, e.g. from
+    ``softwet.units.Conversion.scales()`` (length -> R, energy -> gamma_LV R, ...); ``attrs`` are
+    added to the Dataset's attributes. The dimensionless variables stay as they are."""
+    out = ds.copy()
+    for name, var in {**ds.coords, **ds.data_vars}.items():
+        dim = var.attrs.get("dimension")
+        if dim in scales and not str(name).endswith("_si"):
+            factor, units = scales[dim]
+            si = dict(var.attrs, units=units,
+                      long_name=f"{var.attrs.get('long_name', name)} (SI)")
+            si.pop("dimension", None)  # the dimension belongs to the dimensionless variable
+            out[f"{name}_si"] = xr.Variable(var.dims, np.asarray(var.values) * factor, si)
+    out.attrs.update(netcdf_attrs(dict(attrs or {})))
+    return out
 
 
 def write_netcdf(ds: xr.Dataset, path: str | os.PathLike[str], **kw: Any) -> Path:

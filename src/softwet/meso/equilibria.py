@@ -319,7 +319,8 @@ class MesoEquilibrium:
                    "J": "area stretch (the argument of gamma and f)",
                    "mu": "surface-chemical potential (eq:meso-mu)",
                    "Upsilon": "mesoscopic surface tension (eq:meso-upsilon)"}
-        data = {k: ("x", getattr(self, k), {"long_name": v}) for k, v in node.items()}
+        data = {k: ("x", getattr(self, k), {"long_name": v, **_length()})  # all lengths
+                for k, v in node.items()}
         data |= {k: ("x_mid", getattr(self, k), {"long_name": v}) for k, v in element.items()}
         coords = {"x": ("x", self.x, {"long_name": "position (nodes)", **_length()}),
                   "x_mid": ("x_mid", self.x_mid,
