@@ -18,7 +18,7 @@ DOCS = Path(__file__).parents[1] / "docs"
 #: bottom to top; a module may import its own package and the layers below (docs/architecture.md)
 LAYERS = (("errors", "lazy", "signals"), ("parameters", "vocabulary"), ("solvers", "units"),
           ("physics",), ("io", "analysis"), ("meso", "macro"), ("compare",), ("sweep", "plots"),
-          ("reproduce",), ("cli",))
+          ("reproduce", "fit"), ("cli",))
 
 
 def _unit(module: str) -> str:

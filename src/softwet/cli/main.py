@@ -9,6 +9,7 @@ import click
 
 from softwet import __version__
 from softwet.cli.common import user_errors, write_outputs
+from softwet.cli.fit import fit_cmd
 from softwet.cli.macro import macro
 from softwet.cli.meso import meso, print_summary
 from softwet.cli.plot import plot
@@ -46,5 +47,5 @@ def run(out_dir: Path) -> None:
     print_summary(res.summary())
 
 
-for group in (meso, macro, plot, reproduce_cmd, study_cmd):
+for group in (meso, macro, plot, reproduce_cmd, study_cmd, fit_cmd):
     main.add_command(group)

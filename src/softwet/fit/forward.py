@@ -1,0 +1,266 @@
+"""Forward models of a fit: the observables (liquid angles, profiles) as functions of the unknowns.
+
+A forward model maps the values of the unknowns to one vector of predictions, ordered as the data
+(``Observation``s). ``MesoForward`` keeps one converged state per prestretch and warm-starts from
+it (softwet.meso.equilibria.resolve): a neighbouring equilibrium costs a few Newton iterations
+instead of a cold start and homotopy in ell_ec, so the evaluations run in-process, in sequence
+(docs/fitting.md, "Cost"). Its Jacobian is one-sided differences on the *same* mesh (no remesh
+between the base and the perturbed state, which would move theta_L by the discretisation error)
+of the states linearised with the exact sensitivities dz/dt = -J^-1 dG/dt where the unknowns are
+continuation parameters (softwet.meso.params.CONTINUATION: gamma_SV1, gamma_SL1, ell_ec).
+``MacroForward`` solves the neo-Hookean model anew for every evaluation.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from softwet.errors import ConvergenceError, ParameterError
+
+#: the relative step of the one-sided differences (of max(|value|, the bounds' width / 10)):
+#: small against the curvature of theta_L in the coefficients, large against Newton's tolerance
+FD_STEP = 1e-4
+
+
+@dataclass(frozen=True)
+class Observation:
+    """The predictions a data set needs: ``kind`` "angles" (theta_L_deg at each of ``lam_inf``)
+    or "profile" (xi, and u - (lam_inf - 1) X if ``with_u``, at the positions ``x``, drop units,
+    at the one prestretch ``lam_inf[0]``)."""
+
+    kind: str
+    lam_inf: tuple[float, ...]
+    x: np.ndarray | None = None
+    with_u: bool = False
+
+    @property
+    def size(self) -> int:
+        if self.kind == "angles":
+            return len(self.lam_inf)
+        assert self.x is not None
+        return self.x.size * (2 if self.with_u else 1)
+
+
+def predictions(obs: Observation, results: Mapping[float, Any], axisymmetric: bool
+                ) -> np.ndarray:
+    """The predictions of ``obs`` from the equilibria ``results`` (by lam_inf): theta_L_deg;
+    or the profile xi (and u_rel) interpolated linearly at the data's x (the radius |x| around
+    an axis)."""
+    if obs.kind == "angles":
+        return np.array([float(results[lam].theta_L_deg) for lam in obs.lam_inf])
+    res = results[obs.lam_inf[0]]
+    assert obs.x is not None
+    x = np.abs(obs.x) if axisymmetric else obs.x
+    x_model, xi = np.asarray(res.x), np.asarray(res.xi)
+    if x.min() < x_model.min() or x.max() > x_model.max():
+        raise ParameterError("profile x", (float(x.min()), float(x.max())),
+                             f"within the model's domain [{x_model.min():.3g}, "
+                             f"{x_model.max():.3g}] (drop units)")
+    out = [np.interp(x, x_model, xi)]
+    if obs.with_u:
+        out.append(np.interp(x, x_model, np.asarray(res.u_rel)))
+    return np.concatenate(out)
+
+
+def prestretches(observations: Sequence[Observation]) -> list[float]:
+    """The distinct prestretches the observations need, each solved once."""
+    return sorted({lam for o in observations for lam in o.lam_inf})
+
+
+class MesoForward:
+    """The mesoscopic model at the ``known`` parameters (MesoParams fields and surface fields,
+    softwet.meso.MesoParams.with_) with the unknowns ``names``; warm-started (module docstring).
+
+    The Jacobian comes from the sensitivities dz/dp = -J^-1 dG/dp of the converged states (the
+    registry's exact parameter derivatives, softwet.meso.params.parameter_derivatives) where
+    every unknown is a continuation parameter (gamma_SV1, gamma_SL1, ell_ec): the observables
+    of z + h dz/dp, on the same mesh, without a Newton solve; otherwise by Newton from the
+    perturbed parameters. The sensitivities also predict the next base state,
+    z + sum_j dz/dp_j dp_j, so that a step of the fit costs one or two Newton iterations.
+    """
+
+    model = "meso"
+
+    def __init__(self, known: Mapping[str, Any], names: Sequence[str],
+                 observations: Sequence[Observation], mesh: Any = None) -> None:
+        from softwet.meso import CONTINUATION, NEWTON, MeshOptions, MesoParams
+
+        self.base = MesoParams().with_(**{k: v for k, v in known.items() if k != "lam_inf"})
+        self.names = tuple(names)
+        self.observations = tuple(observations)
+        self.mesh = mesh or MeshOptions()
+        self.solver = NEWTON
+        self.lams = prestretches(observations)
+        self.states: dict[float, Any] = {}
+        #: {lam: (values, state, dz/dt columns)} of the last Jacobian (the predictor)
+        self.sens: dict[float, tuple[np.ndarray, Any, np.ndarray]] = {}
+        self.linear = all(n in CONTINUATION for n in self.names)
+        self.evaluations = 0  # converged equilibria (base states)
+        self.perturbed = 0  # perturbed states of the Jacobian (linear or by Newton)
+        self._last: tuple[tuple[float, ...], dict[float, Any]] | None = None
+
+    def params(self, values: Sequence[float], lam: float) -> Any:
+        return self.base.with_(lam_inf=lam, **dict(zip(self.names, map(float, values),
+                                                        strict=True)))
+
+    def _t(self, values: Sequence[float]) -> np.ndarray:
+        """The continuation coordinates t of the values (log(ell_ec), else the value)."""
+        from softwet.meso import CONTINUATION
+
+        return np.array([CONTINUATION[n].to_t(float(v)) if n in CONTINUATION else float(v)
+                         for n, v in zip(self.names, values, strict=True)])
+
+    def _solve(self, values: Sequence[float]) -> dict[float, Any]:
+        """The converged states at ``values``, one per prestretch, from the last ones."""
+        from softwet.meso.equilibria import State, initial_state, resolve
+
+        key = tuple(map(float, values))
+        if self._last is not None and self._last[0] == key:
+            return self._last[1]
+        out = {}
+        for lam in self.lams:
+            p = self.params(values, lam)
+            prev = self.states.get(lam)
+            if lam in self.sens:  # the first-order predictor from the last sensitivities
+                v0, st0, dz = self.sens[lam]
+                zp = st0.z + dz @ (self._t(values) - self._t(v0))
+                if st0.problem.admissible(zp):
+                    prev = State(st0.problem, zp, st0.stats)
+            try:
+                state = (resolve(prev, p, self.mesh, self.solver) if prev is not None
+                         else initial_state(p, self.mesh, self.solver))
+            except ConvergenceError:  # too far from the last state: a cold start
+                state = initial_state(p, self.mesh, self.solver)
+            out[lam] = state
+            self.evaluations += 1
+        self.states = dict(out)
+        self._last = (key, out)
+        return out
+
+    def _results(self, states: Mapping[float, Any]) -> dict[float, Any]:
+        from softwet.meso.equilibria import result_from_state
+
+        return {lam: result_from_state(st, self.mesh) for lam, st in states.items()}
+
+    def _vector(self, results: Mapping[float, Any]) -> np.ndarray:
+        axi = self.base.geometry == "axisymmetric"
+        return np.concatenate([predictions(o, results, axi) for o in self.observations])
+
+    def __call__(self, values: Sequence[float]) -> np.ndarray:
+        """The predictions at ``values`` (of ``names``); an inadmissible or failed equilibrium
+        raises, and the last good states stay the warm starts."""
+        saved = self.states, self._last
+        try:
+            return self._vector(self._results(self._solve(values)))
+        except (ConvergenceError, ValueError):
+            self.states, self._last = saved
+            raise
+
+    def equilibria(self, values: Sequence[float]) -> dict[float, Any]:
+        """The MesoEquilibrium at each prestretch (for plots and the result file)."""
+        return self._results(self._solve(values))
+
+    def jacobian(self, values: Sequence[float], steps: Sequence[float],
+                 which: Sequence[int] | None = None) -> np.ndarray:
+        """d predictions / d values (the columns ``which``, default all) by one-sided
+        differences on the base states' meshes (class docstring)."""
+        from softwet.meso.equilibria import State, solve
+        from softwet.meso.problem import MesoProblem
+        from softwet.solvers import NewtonStats
+
+        which = list(range(len(self.names)) if which is None else which)
+        states = self._solve(values)
+        f0 = self._vector(self._results(states))
+        t0 = self._t(values)
+        dz: dict[float, np.ndarray] = {}
+        if self.linear:
+            for lam, st in states.items():
+                _, J = st.problem.residual_jacobian(st.z)
+                dz[lam] = np.column_stack([-J.solve(st.problem.dresidual(st.z, n))
+                                           for n in self.names])
+                self.sens[lam] = (np.array(values, float), st, dz[lam])
+        cols = []
+        for j in which:
+            h = steps[j]
+            v = np.array(values, dtype=float)
+            v[j] += h
+            dt = self._t(v)[j] - t0[j]
+            moved = {}
+            for lam, st in states.items():
+                new = MesoProblem(self.params(v, lam), st.problem.X, st.problem.i_pin)
+                if self.linear:
+                    moved[lam] = State(new, st.z + dt * dz[lam][:, j], st.stats)
+                else:
+                    z, stats = solve(new, st.z, self.solver, NewtonStats())
+                    moved[lam] = State(new, z, stats)
+                self.perturbed += 1
+            cols.append((self._vector(self._results(moved)) - f0) / h)
+        return np.column_stack(cols)
+
+
+class MacroForward:
+    """The neo-Hookean model (softwet.macro.equilibrium) at the ``known`` parameters, solved anew
+    at every evaluation (``levels`` refinement levels); the Jacobian by one-sided differences."""
+
+    model = "macro"
+
+    def __init__(self, known: Mapping[str, Any], names: Sequence[str],
+                 observations: Sequence[Observation], levels: int | None = None) -> None:
+        for o in observations:
+            if o.kind == "profile":
+                raise ParameterError("data.profile", "a profile", "angles only with the "
+                                     "neo-Hookean model (its profiles are on a finite-element "
+                                     "mesh; not fitted yet)")
+        self.known = {k: v for k, v in known.items() if k != "lam_inf"}
+        self.names = tuple(names)
+        self.observations = tuple(observations)
+        self.levels = levels
+        self.lams = prestretches(observations)
+        self.evaluations = 0
+        self.perturbed = 0
+        self._cache: dict[tuple[float, ...], dict[float, Any]] = {}
+
+    def equilibria(self, values: Sequence[float]) -> dict[float, Any]:
+        from softwet.macro import RefineOptions, equilibrium
+
+        key = tuple(map(float, values))
+        if key not in self._cache:
+            kw = dict(self.known, **dict(zip(self.names, key, strict=True)))
+            if self.levels is not None:  # a few levels, the mesh not refined for ell_ec
+                kw["refine_opts"] = RefineOptions(levels=self.levels, ell_resolution=0)
+            self._cache = {key: {lam: equilibrium(lam_inf=lam, **kw) for lam in self.lams}}
+            self.evaluations += len(self.lams)
+        return self._cache[key]
+
+    def __call__(self, values: Sequence[float]) -> np.ndarray:
+        res = self.equilibria(values)
+        return np.concatenate([predictions(o, res, False) for o in self.observations])
+
+    def jacobian(self, values: Sequence[float], steps: Sequence[float],
+                 which: Sequence[int] | None = None) -> np.ndarray:
+        f0 = self(values)
+        cols = []
+        for j in range(len(self.names)) if which is None else which:
+            h = steps[j]
+            v = np.array(values, dtype=float)
+            v[j] += h
+            cols.append((self(v) - f0) / h)
+            self.perturbed += len(self.lams)
+        self(values)  # keep the base point cached
+        return np.column_stack(cols)
+
+
+def fd_steps(values: Sequence[float], bounds: Sequence[tuple[float, float]]) -> list[float]:
+    """The difference steps: FD_STEP times max(|value|, width of the bounds / 10), pointed
+    into the bounds."""
+    out = []
+    for v, (lo, hi) in zip(values, bounds, strict=True):
+        width = hi - lo if math.isfinite(hi - lo) else 1.0
+        h = FD_STEP * max(abs(v), width / 10)
+        out.append(-h if v + h > hi else h)
+    return out
