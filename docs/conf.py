@@ -48,6 +48,7 @@ myst_heading_anchors = 3
 nb_execution_mode = os.environ.get("SOFTWET_DOCS_EXECUTE", "force")
 nb_execution_timeout = 600          # per cell; the tutorials take well under a minute each
 nb_execution_raise_on_error = True  # a failing tutorial fails the build
+nb_execution_in_temp = True         # whatever a tutorial writes stays out of the source tree
 nb_execution_show_tb = True
 nb_merge_streams = True
 
