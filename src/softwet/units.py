@@ -252,7 +252,7 @@ def convert(model: str, geometry: str = "plane", **inputs: Any) -> Conversion:
     layer_depth and a Winkler stiffness with the units of a modulus.
 
     Example: ``convert("macro", gamma_LV="63 mN/m", shear_modulus="3 kPa", radius="50 um")``
-    gives ``params == {"gamma_LV": 1.0, "ell_ec": 0.42}`` (to round-off).
+    gives ``params == {"geometry": "plane", "gamma_LV": 1.0, "ell_ec": 0.42}`` (to round-off).
     """
     if model not in INPUTS:
         raise ParameterError("model", model, "'meso' or 'macro'")
@@ -287,7 +287,7 @@ def convert(model: str, geometry: str = "plane", **inputs: Any) -> Conversion:
         _check_dimension(name, raw[name], value, allowed[name], geometry)
 
     ureg = registry()
-    params = dict(plain)
+    params = {**plain, "geometry": geometry}  # the models' keyword too (volumes, energies)
     rows: list[Row] = []
     gamma = q.get("gamma_LV")
     R = q.get("radius")
