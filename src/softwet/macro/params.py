@@ -32,8 +32,9 @@ class MacroParams:
     width: float = param(8.0, "width of the reference substrate [R] (axisymmetric: its radius); "
                          "the contact lines sit at X = +-R", lo=2.5, hi=256,
                          why="the substrate must reach beyond the contact lines X = +-R")
-    depth: float = param(8.0, "depth of the reference substrate [R]", lo=0, hi=256,
-                         lo_open=True)
+    depth: float = param(8.0, "depth of the reference substrate [R] (a thin layer gets a start "
+                         "mesh scaled to it; how thin: docs/macro.md, Thin layers)", lo=0,
+                         hi=256, lo_open=True)
     full_domain: bool = param(False, "solve on the whole substrate (default: half domain, "
                               "mirror symmetry)")
     prescribed_angle: float | None = param(
@@ -131,6 +132,11 @@ class RefineOptions:
     the far-field W / nx_far. It pays where few levels are solved (the far field of the uniform
     mesh is re-solved on every level: docs/benchmarks.md, Nutils); the default stays uniform,
     the mesh of the paper's levels and of docs/macro.md's convergence tables.
+
+    A layer with fewer than ``layer_elements`` squares W / nx across its depth, or a substrate
+    wider than 8R, starts from a tensor grid graded in x instead (macro/grid.py: that many
+    rows, contact-line elements at most ``aspect`` times their height); the paper's 8R x 8R
+    keeps its squares, node for node (docs/macro.md, Thin layers).
     """
 
     levels: int = param(13, "adaptive refinement levels after the start mesh (each halves the "
