@@ -26,8 +26,9 @@ import numpy as np
 #: the paper's substrate width (8R, 48 elements): wider substrates keep its element size 8R / nx
 #: at the drop and coarsen away from it
 REFERENCE_WIDTH = 8.0
-#: ratio of neighbouring element lengths in x on a graded start grid (smooth enough that the
-#: P2 interpolation error does not jump between columns; 1.25 measured, docs/macro.md)
+#: ratio of neighbouring element lengths in x on a graded start grid: a mild, common grading
+#: (neighbouring elements of similar size, so that the P2 interpolation error does not jump
+#: between columns); not tuned: the refinement adds what the indicator asks for anyway
 GROWTH = 1.25
 #: longest start elements anywhere, in units of their height: the far field of a thin layer
 #: coarsens to W / nx only up to this aspect ratio (at 1e-5 R with no bound, aspect 3e4,
