@@ -17,8 +17,8 @@ SRC = Path(__file__).parents[1] / "src" / "softwet"
 DOCS = Path(__file__).parents[1] / "docs"
 #: bottom to top; a module may import its own package and the layers below (docs/architecture.md)
 LAYERS = (("errors", "lazy", "signals"), ("parameters", "vocabulary"), ("solvers", "units"),
-          ("physics",), ("io", "analysis"), ("meso", "macro"), ("compare",), ("sweep", "plots"),
-          ("reproduce", "fit"), ("cli",))
+          ("physics",), ("io", "analysis"), ("meso", "macro"), ("compare",),
+          ("sweep", "plots", "explore"), ("reproduce", "fit"), ("cli",))
 
 
 def _unit(module: str) -> str:

@@ -9,6 +9,7 @@ import click
 
 from softwet import __version__
 from softwet.cli.common import user_errors, write_outputs
+from softwet.cli.explore import explore
 from softwet.cli.fit import fit_cmd
 from softwet.cli.macro import macro
 from softwet.cli.meso import meso, print_summary
@@ -49,3 +50,4 @@ def run(out_dir: Path) -> None:
 
 for group in (meso, macro, plot, reproduce_cmd, study_cmd, fit_cmd):
     main.add_command(group)
+main.add_command(explore)  # softwet explore (docs/explorer.md)
