@@ -10,8 +10,15 @@ import numpy as np
 import pytest
 
 from softwet.errors import ParameterError
-from softwet.io.data import (AngleData, ProfileData, read_csv, read_data, read_netcdf_data,
-                             write_csv, write_netcdf_data)
+from softwet.io.data import (
+    AngleData,
+    ProfileData,
+    read_csv,
+    read_data,
+    read_netcdf_data,
+    write_csv,
+    write_netcdf_data,
+)
 
 ANGLES = """# softwet angles data
 # substrate = PDMS, 3 kPa

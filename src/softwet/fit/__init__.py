@@ -3,8 +3,8 @@ liquid angles and surface profiles (docs/fitting.md).
 
 ``softwet.fit(data, unknowns, ...)`` (this module is callable: it is ``softwet.fit.fit``) returns
 a ``FitResult``; ``softwet.fit.load(path)`` reads one back, ``plot_fit`` draws it,
-``synthetic`` makes data from the forward model, ``NonIdentifiableWarning`` flags parameters the
-data do not determine. The submodules load on first use (no scipy at import).
+``synthetic`` (and ``clean``) make data from the forward model, ``NonIdentifiableWarning``
+flags parameters the data do not determine. The submodules load on first use (no scipy at import).
 """
 
 import sys
@@ -14,8 +14,9 @@ from typing import Any
 from softwet.lazy import lazy_exports
 
 _EXPORTS = {"fit": "core", "load": "core", "FitResult": "core", "Unknown": "core",
-            "NonIdentifiableWarning": "core", "plot_fit": "plot", "synthetic": "synthetic",
-            "fit_config": "config"}
+            "NonIdentifiableWarning": "core", "forward_model": "core", "plot_fit": "plot",
+            "synthetic": "simulate", "clean": "simulate", "fit_config": "config",
+            "MesoForward": "forward", "MacroForward": "forward", "Observation": "forward"}
 __all__ = list(_EXPORTS)
 __getattr__ = lazy_exports(__name__, _EXPORTS)
 

@@ -52,7 +52,7 @@ FTOL, XTOL = 1e-7, 1e-7
 #: the residual of a step without an admissible equilibrium, in units of the best one's rms
 PENALTY = 1e3
 #: accepted change of chi^2 at a profile-likelihood bound
-CI_TOL = 0.05
+CI_TOL = 0.1
 
 
 class NonIdentifiableWarning(UserWarning):
@@ -289,7 +289,7 @@ class _Problem:
         return J / self.sigma[:, None]
 
     def minimise(self, x0: np.ndarray, fixed: Mapping[int, float] | None = None,
-                 max_nfev: int = 30) -> tuple[np.ndarray, float]:
+                 max_nfev: int = 30, ftol: float | None = None) -> tuple[np.ndarray, float]:
         """The least-squares minimum over the unknowns not ``fixed``: (values, chi2)."""
         from scipy.optimize import least_squares
 
@@ -304,30 +304,35 @@ class _Problem:
         sol = least_squares(lambda f: self.residual(self.full(f, fixed)), start,
                             jac=lambda f: self.jacobian(self.full(f, fixed), free_idx),
                             bounds=(lo, hi), method="trf", x_scale="jac", max_nfev=max_nfev,
-                            xtol=XTOL, ftol=FTOL, gtol=1e-10)
+                            xtol=XTOL, ftol=ftol or FTOL, gtol=1e-10)
         v = self.full(sol.x, fixed)
         return v, float(np.sum(self.residual(v) ** 2))
 
 
-def _profile_bounds(pb: _Problem, best: np.ndarray, chi2_min: float, se: np.ndarray,
+def _profile_bounds(pb: _Problem, best: np.ndarray, chi2_min: float, cov: np.ndarray,
                     k: int, max_steps: int = 5) -> list[float]:
     """The profile-likelihood 95 % interval of unknown k: for each side, steps on
     q(v) = chi^2_profile(v) - chi^2_min, modelled as a (v - v_min)^2 with a taken from the last
     point, from the Wald bound v_min -+ 1.96 se, until |q - 3.841| < CI_TOL; a bound that
-    passes the parameter's bound is that bound (NaN: not found in max_steps)."""
+    passes the parameter's bound is that bound (NaN: not found in max_steps). The other
+    unknowns start from their linear-model optimum at v, best + cov[:, k] / cov[k, k] (v - v_k)
+    (the conditional mean), so that an inner fit takes one or two steps."""
     lo, hi = pb.bounds[k]
+    se = np.sqrt(np.clip(np.diag(cov), 0, None))
+    slope = cov[:, k] / cov[k, k] if cov[k, k] > 0 else np.zeros(len(best))
     out = []
     for side in (-1.0, 1.0):
         edge = lo if side < 0 else hi
         d = side * 1.959963984540054 * se[k] if np.isfinite(se[k]) and se[k] > 0 else \
             side * (hi - lo) / 10
-        x = best.copy()
         found = math.nan
         for _ in range(max_steps):
             v = best[k] + d
             if (v - edge) * side >= 0:  # beyond the parameter's bound: test the bound itself
                 v = edge
-            x, chi2 = pb.minimise(x, {k: v}, max_nfev=10)
+            # chi^2 to CI_TOL / 10 absolute: ftol relative to chi^2_min + 3.84
+            x, chi2 = pb.minimise(best + slope * (v - best[k]), {k: v}, max_nfev=10,
+                                  ftol=CI_TOL / 10 / max(chi2_min + CHI2_95, 1.0))
             q = chi2 - chi2_min
             if abs(q - CHI2_95) < CI_TOL or (v == edge and q < CHI2_95):
                 found = v
@@ -361,9 +366,10 @@ def _identifiability(Jw: np.ndarray, scale: np.ndarray, se: np.ndarray,
             for n, c in zip(names, v, strict=True):
                 if abs(c) > 0.1:
                     ok[names.index(n)] = False
-            msgs.append("the data do not determine the combination "
-                        + " + ".join(f"{c / sc:.3g} {n}" for n, c, sc in
-                                     zip(names, v, scale, strict=True))
+            d = v * scale  # the direction in the parameters themselves
+            d = d / d[np.argmax(np.abs(d))]
+            msgs.append("the data do not determine the parameters along the direction "
+                        + " + ".join(f"{c:.3g} d{n}" for n, c in zip(names, d, strict=True))
                         + f" (relative singular value {r:.2g} of the scaled Jacobian; e.g. "
                         "angles at one prestretch only do not separate gamma_SV1 from "
                         "gamma_SL1)")
@@ -376,9 +382,24 @@ def _identifiability(Jw: np.ndarray, scale: np.ndarray, se: np.ndarray,
     for i in range(len(names)):
         for j in range(i + 1, len(names)):
             if abs(corr[i, j]) > CORR_MAX and not (ok[i] and ok[j]):
+                ok[i] = ok[j] = False  # the partner of an undetermined one is not alone either
                 msgs.append(f"{names[i]} and {names[j]} are correlated by {corr[i, j]:+.4f}: "
                             "the data determine a combination of them rather than each")
     return rel, ok, msgs
+
+
+def _in_null(Jw: np.ndarray, scale: np.ndarray) -> list[bool]:
+    """Whether each parameter takes part in a direction of relative singular value <
+    SINGULAR_MIN (or in the directions of more unknowns than data)."""
+    _, s, vt = np.linalg.svd(Jw * scale[None, :])
+    n = Jw.shape[1]
+    rel = np.zeros(n)
+    rel[: s.size] = s / s[0] if s.size and s[0] > 0 else 0.0
+    out = np.zeros(n, bool)
+    for i in range(n):
+        if rel[i] < SINGULAR_MIN:
+            out |= np.abs(vt[i]) > 0.1
+    return out.tolist()
 
 
 def _corr(cov: np.ndarray) -> np.ndarray:
@@ -387,22 +408,9 @@ def _corr(cov: np.ndarray) -> np.ndarray:
         return cov / np.outer(se, se)
 
 
-def fit(data: Sequence[Any] | Any, unknowns: Mapping[str, Any] | Sequence[Unknown], *,
-        model: str = "meso", known: Mapping[str, Any] | None = None,
-        profile_ci: bool = True, levels: int | None = None, max_nfev: int = 30,
-        out: str | os.PathLike[str] | None = None, plot: str | os.PathLike[str] | None = None
-        ) -> FitResult:
-    """Fit ``unknowns`` (e.g. ``{"gamma_SV1": (0, 2), "gamma_SL1": (0, 2)}``) of ``model``
-    ("meso" or "macro" = neo-Hookean) at the ``known`` parameters (MesoParams / MacroParams
-    fields and surface fields, e.g. ``{"theta_Y0": 30, "ell_ec": 0.1, "geometry":
-    "axisymmetric"}``) to ``data``: AngleData, ProfileData, file names (with kind by table) or
-    [[data]] tables ({"file", "kind", "lam_inf", "sigma", "radius"}).
-
-    Data sets without sigma get one estimated from their residuals (a second pass). Writes the
-    result to ``out`` (JSON) and the figure to ``plot`` if given. Warns NonIdentifiableWarning
-    when the data do not determine a parameter (the message is also in ``result.warnings``).
-    """
-    t0 = time.perf_counter()
+def _prepare(data: Sequence[Any] | Any, unknowns: Mapping[str, Any] | Sequence[Unknown],
+             model: str, known: Mapping[str, Any] | None
+             ) -> tuple[list[DataSet], list[Unknown], dict[str, Any]]:
     if model not in ("meso", "macro"):
         raise ParameterError("model", model, "meso or macro (neo-Hookean)")
     items = data if isinstance(data, list | tuple) else [data]
@@ -415,14 +423,59 @@ def fit(data: Sequence[Any] | Any, unknowns: Mapping[str, Any] | Sequence[Unknow
         if model not in FITTABLE[u.name]:
             raise ParameterError("unknown", u.name, f"a parameter of the {model} model")
         known.pop(u.name, None)
-    names = [u.name for u in unk]
-    obs = [s.obs for s in sets]
+    return sets, unk, known
+
+
+def forward_model(data: Sequence[Any] | Any, unknowns: Mapping[str, Any] | Sequence[Unknown],
+                  *, model: str = "meso", known: Mapping[str, Any] | None = None,
+                  levels: int | None = None) -> MesoForward | MacroForward:
+    """The forward model ``fit`` builds for these arguments; pass it to several fits of data
+    of the same design (``fit(..., forward=...)``: e.g. noise realisations) to keep its warm
+    states."""
+    sets, unk, known = _prepare(data, unknowns, model, known)
+    names, obs = [u.name for u in unk], [s.obs for s in sets]
     try:
-        forward = (MesoForward(known, names, obs) if model == "meso"
-                   else MacroForward(known, names, obs, levels))
+        return (MesoForward(known, names, obs) if model == "meso"
+                else MacroForward(known, names, obs, levels))
     except TypeError as err:  # an unknown keyword of MesoParams.with_ / MacroParams
         raise ParameterError("known", sorted(known), f"fields of the {model} parameters",
                              str(err)) from None
+
+
+def _same_design(forward: Any, names: list[str], obs: list[Observation]) -> bool:
+    theirs = list(forward.observations)
+    return list(forward.names) == names and len(theirs) == len(obs) and all(
+        a.kind == b.kind and a.lam_inf == b.lam_inf and a.with_u == b.with_u
+        and (a.x is None) == (b.x is None) and (a.x is None or np.array_equal(a.x, b.x))
+        for a, b in zip(theirs, obs, strict=True))
+
+
+def fit(data: Sequence[Any] | Any, unknowns: Mapping[str, Any] | Sequence[Unknown], *,
+        model: str = "meso", known: Mapping[str, Any] | None = None,
+        profile_ci: bool = True, levels: int | None = None, max_nfev: int = 30,
+        out: str | os.PathLike[str] | None = None, plot: str | os.PathLike[str] | None = None,
+        forward: Any = None) -> FitResult:
+    """Fit ``unknowns`` (e.g. ``{"gamma_SV1": (0, 2), "gamma_SL1": (0, 2)}``) of ``model``
+    ("meso" or "macro" = neo-Hookean) at the ``known`` parameters (MesoParams / MacroParams
+    fields and surface fields, e.g. ``{"theta_Y0": 30, "ell_ec": 0.1, "geometry":
+    "axisymmetric"}``) to ``data``: AngleData, ProfileData, file names (with kind by table) or
+    [[data]] tables ({"file", "kind", "lam_inf", "sigma", "radius"}).
+
+    Data sets without sigma get one estimated from their residuals (a second pass). Writes the
+    result to ``out`` (JSON) and the figure to ``plot`` if given. Warns NonIdentifiableWarning
+    when the data do not determine a parameter (the message is also in ``result.warnings``).
+    ``levels``: the neo-Hookean model's refinement levels. ``forward``: a forward model of the
+    same design to reuse (``forward_model``; any object with its interface).
+    """
+    t0 = time.perf_counter()
+    sets, unk, known = _prepare(data, unknowns, model, known)
+    names = [u.name for u in unk]
+    if forward is None:
+        forward = forward_model(data, unk, model=model, known=known, levels=levels)
+    elif not _same_design(forward, names, [s.obs for s in sets]):
+        raise ParameterError("forward", type(forward).__name__, "a forward model of the same "
+                             "unknowns and data design (prestretches, profile positions)")
+    ev0 = (forward.evaluations, forward.perturbed)
     pb = _Problem(forward, sets, unk)
     x0 = np.array([u.x0 for u in unk])
     best, chi2 = pb.minimise(x0, max_nfev=max_nfev)
@@ -443,6 +496,10 @@ def fit(data: Sequence[Any] | Any, unknowns: Mapping[str, Any] | Sequence[Unknow
     corr = _corr(cov)
     scale = np.array([max(abs(v), (u.hi - u.lo) / 10) for v, u in zip(best, unk, strict=True)])
     sv, ok, msgs = _identifiability(Jw, scale, se, unk)
+    # along a direction the data do not see, the variance is unbounded (pinv's minimum-norm
+    # covariance would understate it)
+    se = np.where([not o and r for o, r in zip(ok, _in_null(Jw, scale), strict=True)],
+                  np.inf, se)
     for m in msgs:
         warnings.warn(m, NonIdentifiableWarning, stacklevel=2)
     z = 1.959963984540054
@@ -451,14 +508,14 @@ def fit(data: Sequence[Any] | Any, unknowns: Mapping[str, Any] | Sequence[Unknow
     if profile_ci:
         for k in range(len(names)):
             if ok[k]:
-                ci[k] = _profile_bounds(pb, best, chi2, se, k)
+                ci[k] = _profile_bounds(pb, best, chi2, cov, k)
     pred = forward(best)
     res = _result(model, names, best, se, corr, ci, wald, chi2, pb, sv, ok, msgs, known, unk,
                   sets, pred, forward)
     res.evaluations.update({"residuals": pb.nfev, "jacobians": pb.njev,
                             "inadmissible_steps": pb.failures,
-                            "equilibria": forward.evaluations,
-                            "perturbed_equilibria": forward.perturbed,
+                            "equilibria": forward.evaluations - ev0[0],
+                            "perturbed_equilibria": forward.perturbed - ev0[1],
                             "seconds": time.perf_counter() - t0})
     if out is not None:
         res.save(out)
