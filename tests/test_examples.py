@@ -66,3 +66,42 @@ def test_soft_limit_models_agree_on_a_common_substrate_and_depend_on_its_width()
     # the dry side relaxes to lam_inf only on an unbounded substrate
     assert free["meso_theta_L_deg"] < w8["meso_theta_L_deg"] - 0.5
     assert abs(free["meso_lam_SV"] - 1.2) < 0.005 < 1.2 - w8["meso_lam_SV"]
+
+
+def test_units_glycerol_on_gel_is_converted_once() -> None:
+    """examples/units.py (docs/units.md) on the start mesh: ell_ec = gamma_LV / (G R) =
+    0.063 / (3e3 * 50e-6) = 0.42, the rigid limit theta_Y(J_inf) from Young's law with the
+    energies over gamma_LV (eq:Young: cos theta_Y0 + (gamma_SV^1 - gamma_SL^1) g(J) / gamma_LV,
+    J = lam_inf in the plane, lam_inf^2 around an axis), SI values = dimensionless times R^n."""
+    import math
+
+    rows = load("units").main(levels=0, ell_resolution=0)
+    R = 50e-6
+    for row in rows:
+        assert row["ell_ec"] == pytest.approx(0.063 / (3e3 * R), rel=1e-15)
+        J = 1.2 if row["geometry"] == "plane" else 1.2**2
+        cos = math.cos(math.radians(60)) + (1 - 1 / 3) * (J - 1 - math.log(J))
+        assert row["theta_Y_inf_deg"] == pytest.approx(math.degrees(math.acos(cos)), abs=1e-9)
+        assert row["ridge_height_si"] == (pytest.approx(row["ridge_height"] * R, rel=1e-14), "m")
+        energy = (0.063 * R, "J/m") if row["geometry"] == "plane" else (0.063 * R**2, "J")
+        assert row["energy_si"] == (pytest.approx(row["energy"] * energy[0], rel=1e-14),
+                                    energy[1])
+
+
+def test_fit_shuttleworth_recovers_the_coefficient(tmp_path: Path) -> None:
+    """examples/fit_shuttleworth.py (docs/fitting.md) at a reduced size: three angles in the
+    rigid limit (ell_ec = 1e-3), gamma_SV1 fitted from the CSV file: within 3 standard errors of
+    the truth 0.6, and the standard error that of eq:Young linearised, sigma / sqrt(sum
+    (g(lam) / sin theta_L)^2) (rad), g = lam - 1 - log lam."""
+    import math
+
+    res = load("fit_shuttleworth").main(out_dir=str(tmp_path), ell_ec=1e-3, n_profile=0,
+                                        lam_inf=(1.0, 1.25, 1.5), unknowns=("gamma_SV1",),
+                                        profile_ci=False)
+    est, se = res.estimate[0], res.stderr[0]
+    assert abs(est - 0.6) < 3 * se
+    cols = res.data[0]["columns"]
+    s = sum((lam - 1 - math.log(lam)) ** 2 / math.sin(math.radians(th)) ** 2
+            for lam, th in zip(cols["lam_inf"], cols["theta_L"], strict=True))
+    assert se == pytest.approx(math.radians(0.1) / math.sqrt(s), rel=0.02)
+    assert (tmp_path / "fit.png").stat().st_size > 10_000
