@@ -53,6 +53,11 @@ nb_execution_show_tb = True
 nb_merge_streams = True
 
 # -- API reference ---------------------------------------------------------------------------
+#: the public API (docs/architecture.md), one page each in docs/api/; an object exported by
+#: several of them is indexed on one page only (softwet_api.owner)
+softwet_api_packages = ("softwet", "softwet.meso", "softwet.macro", "softwet.physics",
+                        "softwet.plots", "softwet.compare", "softwet.analysis", "softwet.io",
+                        "softwet.sweep")
 autodoc_member_order = "bysource"
 autodoc_typehints = "signature"
 autodoc_preserve_defaults = True

@@ -48,8 +48,8 @@ def reachable() -> set[str]:
 def test_every_page_is_in_the_site() -> None:
     """A page under docs/ that no toctree names fails the -W build ('document isn't included
     in any toctree'); this says which one, and where to add it (docs/index.md)."""
-    pages = {str(p.relative_to(DOCS).with_suffix("")) for p in DOCS.rglob("*.md")
-             if "_build" not in p.parts and "jupyter_execute" not in p.parts}
+    pages = {str(p.relative_to(DOCS).with_suffix("")) for suffix in ("*.md", "*.rst")
+             for p in DOCS.rglob(suffix) if not {"_build", "jupyter_execute"} & set(p.parts)}
     assert pages - reachable() == set()
 
 
@@ -114,11 +114,12 @@ def test_the_api_reference_covers_the_public_packages() -> None:
     """One page per public package (docs/architecture.md), each the softwet-api directive of
     that package."""
     PUBLIC = public_packages()
-    documented = {m["arg"].strip() for page in (DOCS / "api").glob("*.md")
-                  for m in FENCE.finditer(page.read_text()) if m["name"] == "softwet-api"}
+    # reST pages: the directive's autodoc output must be parsed as reST, not markdown
+    documented = {m[1] for page in (DOCS / "api").glob("*.rst")
+                  for m in re.finditer(r"^\.\. softwet-api:: (\S+)$", page.read_text(), re.M)}
     assert PUBLIC <= documented
     assert toctree_entries(DOCS / "api" / "index.md") == {
-        f"api/{p.stem}" for p in (DOCS / "api").glob("*.md") if p.stem != "index"}
+        f"api/{p.stem}" for p in (DOCS / "api").glob("*.rst")}
 
 
 def test_the_api_directive_documents_every_exported_name() -> None:

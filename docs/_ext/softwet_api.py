@@ -10,11 +10,15 @@ from __future__ import annotations
 
 import importlib
 import inspect
+import sys
+from collections.abc import Sequence
 from types import ModuleType
 
 from docutils import nodes
 from docutils.statemachine import StringList
 from sphinx.application import Sphinx
+from sphinx.errors import PycodeError
+from sphinx.pycode import ModuleAnalyzer
 from sphinx.util.docutils import SphinxDirective
 from sphinx.util.nodes import nested_parse_with_titles
 
@@ -38,17 +42,54 @@ def public_names(module: ModuleType) -> list[str]:
             and getattr(obj, "__module__", None) == module.__name__]
 
 
-def api_lines(package: str) -> list[str]:
-    """The reST of the reference of ``package``: its docstring, then each public name."""
+def _data_doc(package: str, name: str, obj: object) -> list[str]:
+    """The ``#:`` comment of a package-level constant, read from the module that defines it
+    (autodoc on ``softwet.meso.NEWTON`` would show the docstring of its type instead)."""
+    for modname, mod in list(sys.modules.items()):
+        if (modname == package or modname.startswith(package + ".")) and \
+                vars(mod).get(name) is obj:
+            try:
+                docs = ModuleAnalyzer.for_module(modname).find_attr_docs().get(("", name))
+            except PycodeError:
+                continue
+            if docs:
+                return [line for line in docs if line]
+    return []
+
+
+def owner(obj: object, packages: Sequence[str]) -> str | None:
+    """The page that indexes ``obj`` (one description per object, so no duplicate warnings):
+    among the documented packages that export it, the one whose name is the longest prefix of
+    its module (softwet.physics for SurfaceEnergies, not softwet), else the first of them
+    (softwet.solvers.NewtonOptions: softwet.meso)."""
+    exporters = [p for p in packages if any(
+        getattr(importlib.import_module(p), n, None) is obj
+        for n in public_names(importlib.import_module(p)))]
+    module = getattr(obj, "__module__", "") or ""
+    prefixed = [p for p in exporters if module == p or module.startswith(p + ".")]
+    if prefixed:
+        return max(prefixed, key=len)
+    return exporters[0] if exporters else None
+
+
+def api_lines(package: str, packages: Sequence[str] = ()) -> list[str]:
+    """The reST of the reference of ``package``: its docstring, then each public name; a name
+    that another page of ``packages`` owns is described here too, without an index entry."""
     module = importlib.import_module(package)
     lines = [f".. automodule:: {package}", "   :no-members:", ""]
     for name in public_names(module):
-        kind = _kind(getattr(module, name))
-        lines.append(f".. auto{kind}:: {package}.{name}")
-        if kind in ("class", "exception"):
-            lines += ["   :members:", "   :undoc-members:"]
+        obj = getattr(module, name)
+        kind = _kind(obj)
+        indexed = not packages or owner(obj, packages) in (package, None) or kind == "data"
         if kind == "data":
-            lines.append("   :no-value:")
+            lines += [f".. py:data:: {package}.{name}", f"   :type: {type(obj).__name__}", ""]
+            lines += ["   " + line for line in _data_doc(package, name, obj)]
+        else:
+            lines.append(f".. auto{kind}:: {package}.{name}")
+            if kind in ("class", "exception"):
+                lines += ["   :members:", "   :undoc-members:"]
+        if not indexed:
+            lines.append("   :no-index:")
         lines.append("")
     return lines
 
@@ -59,7 +100,8 @@ class SoftwetApi(SphinxDirective):
     required_arguments = 1
 
     def run(self) -> list[nodes.Node]:
-        content = StringList(api_lines(self.arguments[0]), source=self.get_location())
+        packages = self.config.softwet_api_packages
+        content = StringList(api_lines(self.arguments[0], packages), source=self.get_location())
         node = nodes.section()
         node.document = self.state.document
         nested_parse_with_titles(self.state, content, node)
@@ -67,5 +109,6 @@ class SoftwetApi(SphinxDirective):
 
 
 def setup(app: Sphinx) -> dict[str, bool]:
+    app.add_config_value("softwet_api_packages", (), "env")
     app.add_directive("softwet-api", SoftwetApi)
     return {"parallel_read_safe": True, "parallel_write_safe": True}

@@ -87,7 +87,7 @@ class MeshOptions:
         return max(self.L_min * r, r + self.L_ell * ell_ec)
 
     def fine_spacing(self, h_a: float, front_slope: float = 0.0) -> float:
-        """Spacing in the contact-line window for a front of steepest slope |h'| = front_slope."""
+        """Spacing in the contact-line window for a front of steepest slope ``|h'|`` = front_slope."""
         return self.dx_cl * h_a / max(1.0, front_slope) ** 1.5
 
 

@@ -211,7 +211,7 @@ class Axisymmetric(Geometry):
 
     def nodal_weights(self, x: np.ndarray) -> np.ndarray:
         """Lumped weights on 2 pi r dr: the exact area of each node's annulus between the
-        element midpoints, pi (m_+^2 - m_-^2) (pi m_1^2 on the axis), the dual cells of the
+        element midpoints, ``pi (m_+^2 - m_-^2)`` (``pi m_1^2`` on the axis), the dual cells of the
         plane's trapezoidal rule. sum(w * h) is exact for constants and second order for the
         linear interpolant (the hat-function weights would be exact there); with these, the
         discrete Laplace law of a thin-film drop telescopes to the sphere's at the element

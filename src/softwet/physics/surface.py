@@ -173,7 +173,7 @@ class SurfaceEnergies:
 
     def neumann_residual(self, theta: float, lam_SL: float, lam_SV: float,
                          d_SL: np.ndarray, d_SV: np.ndarray) -> float:
-        """Imbalance |gamma_LV t_LV + Upsilon_SL t_SL + Upsilon_SV t_SV| / gamma_LV at the right
+        """Imbalance ``|gamma_LV t_LV + Upsilon_SL t_SL + Upsilon_SV t_SV|`` / gamma_LV at the right
         ridge tip, theta the liquid angle (rad) and d_SL, d_SV the unit directions of the wet and
         dry solid surfaces there, both oriented along +x: SL pulls along -d_SL, SV along d_SV, the
         liquid up and inward (Neumann's balance with the local tensions, eq:surftens)."""
@@ -194,7 +194,7 @@ class SurfaceEnergies:
 
         Admissible: lam > 1/2 (lam gamma(lam) convex, d2/dlam2 = gamma^1 (2 - 1/lam); gamma > 0
         then holds since g >= 0; with constant energies, gamma^1 = 0, any lam > 0) and
-        |cos theta_Y(lam)| < 1 (partial wetting).
+        ``|cos theta_Y(lam)| < 1`` (partial wetting).
         """
         lam_arr = np.atleast_1d(np.asarray(lam, dtype=float))
         lo = LAM_CONVEX_MIN if max(self.gamma_SL1, self.gamma_SV1) > 0 else 0.0

@@ -41,7 +41,7 @@ def plot_kymograph(ds: xr.Dataset, path: str | os.PathLike[str] | None = None) -
 
     The last term removes the prestretch u'_inf x = (lam_inf - 1) X in Lagrangian terms. Time is
     on a log axis (t = 0 left out); lengths are in units of the final drop half-width r when the
-    run ends with one drop (shown on |x| < 1.5 r), otherwise as they are.
+    run ends with one drop (shown on ``|x| < 1.5 r``), otherwise as they are.
     """
     keep = ds["time"].values > 0
     if not keep.any():
