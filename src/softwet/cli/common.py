@@ -18,6 +18,7 @@ import click
 from softwet.cli.options import OptionGroup, apply, tables
 from softwet.errors import ConvergenceError, ParameterError
 from softwet.io.files import dumps
+from softwet.units import looks_physical
 
 
 class UserError(click.ClickException):
@@ -80,7 +81,8 @@ def _load_config(ctx: click.Context, param: click.Parameter, value: Path | None)
             config = load_config(value, list(params), getattr(ctx.command, "tables", {}))
         for name, v in config.items():  # TOML has numbers and booleans: a string is not one
             kind = getattr(params[name].type, "spec", None)
-            units = getattr(params[name].type, "units", False)  # '3 kPa' (softwet.units)
+            # a quantity with units ('3 kPa', softwet.units) is a string; '0.3' is not one
+            units = getattr(params[name].type, "units", False) and looks_physical(v)
             if kind is not None and isinstance(v, str) and kind.kind is not str and not units:
                 raise UserError(f"{value}: {name} = {v!r} is a string; expected "
                                 f"{kind.allowed(name)}")
