@@ -48,26 +48,32 @@ def side_by_side(geometry: str, levels: int, repeats: int, bonds=(0.0, 1.0, 10.0
     timer = DropTimer()
     ro = RefineOptions(levels=levels)
     best: dict[float, float] = {}
+    cpu: dict[float, float] = {}
     last, drop = {}, {}
     for _ in range(repeats):
         for bo in bonds:
             timer.reset()
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             last[bo] = equilibrium(ell_ec=0.1, bond=bo, geometry=geometry, refine_opts=ro)
             best[bo] = min(best.get(bo, math.inf), time.perf_counter() - t)
+            # CPU time of this process (all its threads): less sensitive to other jobs
+            cpu[bo] = min(cpu.get(bo, math.inf), time.process_time() - c)
             drop[bo] = timer.reset()
     print(f"\n## gravity, {geometry}, {levels} levels, ell_ec = 0.1 (best of {repeats}, "
           f"alternating)\n")
-    print("| Bo | s | ratio | dofs | Newton its | Jacobians | drop solves | drop s | theta_L [deg] | "
-          "apex height [R] | volume | ridge height [R] |\n|" + "---|" * 12)
+    print("| Bo | s | ratio | CPU s | CPU ratio | dofs | Newton its | Jacobians | drop solves | "
+          "drop s | theta_L [deg] | apex height [R] | volume | ridge height [R] |\n|" + "---|" * 14)
     for bo, r in last.items():
         stats = r._solver.newton_stats
         its = sum(s.iterations for s in stats)
         jac = sum(s.jacobians for s in stats)
         calls, secs = drop[bo]
-        print(f"| {bo:g} | {best[bo]:.1f} | {best[bo] / best[bonds[0]]:.2f} | {r.dofs} | {its} | "
+        print(f"| {bo:g} | {best[bo]:.1f} | {best[bo] / best[bonds[0]]:.2f} | {cpu[bo]:.1f} | "
+              f"{cpu[bo] / cpu[bonds[0]]:.2f} | {r.dofs} | {its} | "
               f"{jac} | {calls} | {secs:.2f} | {r.theta_L_deg:.6f} | {r.apex_height:.6f} | "
               f"{r.volume:.6f} | {r.ridge_height:.8f} |")
+    for bo, r in last.items():   # where the extra dofs of a heavy drop come from
+        print(f"\nBo = {bo:g}: dofs by level " + " ".join(str(s.dofs) for s in r.levels))
     r0 = last[0.0] if 0.0 in last else None
     if r0 is not None:   # the Bo = 0 volume's trapezoid against the exact depression integral
         sol, th = r0._solver, math.radians(r0.theta_L_deg)
@@ -82,11 +88,13 @@ def main() -> None:
     ap.add_argument("--levels", type=int, default=13)
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--geometry", choices=("plane", "axisymmetric", "both"), default="both")
+    ap.add_argument("--bonds", type=float, nargs="+", default=[0.0, 1.0, 10.0],
+                    help="Bond numbers (the first is the reference of the ratios)")
     a = ap.parse_args()
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, load "
           f"{os.getloadavg()[0]:.1f} (shared: compare the ratios, not the seconds)")
     for g in (("plane", "axisymmetric") if a.geometry == "both" else (a.geometry,)):
-        side_by_side(g, a.levels, a.repeats)
+        side_by_side(g, a.levels, a.repeats, tuple(a.bonds))
 
 
 if __name__ == "__main__":

@@ -19,7 +19,7 @@ from click.testing import CliRunner
 
 from softwet.analysis.sessile import sessile_drop
 from softwet.errors import ParameterError
-from softwet.macro import MacroParams, RefineOptions, equilibrium
+from softwet.macro import MacroParams, RefineOptions, chain, equilibrium
 from softwet.macro.drop import _axisymmetric, drop_shape
 from softwet.macro.model import NUMBERS
 from softwet.physics import geometry as geometry_of
@@ -161,6 +161,18 @@ def test_outputs_and_newton_with_gravity(geometry):
     assert res.energy_gravity > 0                  # the liquid sits above y = 0
     for a, b in zip(res.levels, ref.levels, strict=True):
         assert a.newton_iterations <= b.newton_iterations + 1
+
+
+def test_chain_with_gravity_warm_starts_to_the_direct_solve():
+    """A stiffness chain under gravity (warm starts through the drop solver's start shape)
+    ends where a direct solve on the same levels does."""
+    ro = RefineOptions(levels=1, ell_resolution=0)
+    ch = chain(ell_ec_values=[0.3, 0.1], bond=1.0, refine_opts=ro)
+    assert [p.ell_ec for p in ch.points] == [0.3, 0.1]
+    direct = _solve("plane", 1.0)
+    assert ch.points[-1].theta_L_deg == pytest.approx(direct.theta_L_deg, abs=1e-6)
+    assert ch.points[-1].apex_height == pytest.approx(direct.apex_height, rel=1e-6)
+    assert ch.points[0].apex_height < direct.apex_height     # softer: the drop sinks deeper
 
 
 def _rigid(geometry: str, bond: float, ell_ec: float, **kw):
