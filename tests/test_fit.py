@@ -294,3 +294,27 @@ def test_recovery_of_known_truth(geometry: str) -> None:
     assert np.all(np.abs(est.mean(0) - truth) < se.mean(0)), (est.mean(0), se.mean(0))
     # the reported errors are the scatter's (a chi^2 of 19 dof: sd / se within [0.6, 1.4])
     assert np.all(np.abs(est.std(0, ddof=1) / se.mean(0) - 1) < 0.4)
+
+
+@pytest.mark.slow
+def test_neo_hookean_fit_recovers_gamma_SV1() -> None:
+    """One fit with the neo-Hookean model (3 refinement levels, ell_ec = 0.1): noise-free angles
+    of the same model at lam_inf = 1.25, 1.5 for gamma_SV1 = 0.6 (theta_Y0 = 45 deg,
+    gamma_SL1 = 0.3), sigma 0.1 deg; gamma_SV1 fitted from 0.5: the truth to 1e-2 (the
+    adaptive meshes of nearby parameters differ), chi^2 ~ 0, and a standard error near
+    eq:Young's, whose slope the soft substrate lowers (measured d theta_L / d gamma_SV1 = -4.3
+    deg against Young's -8.1 at lam_inf = 1.5 on 3 levels)."""
+    from softwet.macro import RefineOptions, equilibrium
+
+    lam = np.array([1.25, 1.5])
+    known = {"theta_Y0": 45.0, "ell_ec": 0.1, "gamma_SL1": 0.3}
+    opts = RefineOptions(levels=3, ell_resolution=0)
+    theta = np.array([equilibrium(lam_inf=v, gamma_SV1=0.6, refine_opts=opts, **known).theta_L_deg
+                      for v in lam])
+    res = softwet.fit(AngleData(lam, theta, np.full(2, 0.1)), {"gamma_SV1": (0.2, 1.0, 0.5)},
+                      model="macro", known=known, levels=3, profile_ci=False)
+    assert res.value("gamma_SV1") == pytest.approx(0.6, abs=1e-2)
+    assert res.chi2 < 0.05
+    g = lam - 1 - np.log(lam)
+    se_young = math.radians(0.1) / math.sqrt(np.sum((g / np.sin(np.radians(theta))) ** 2))
+    assert se_young < res.stderr[0] < 3 * se_young

@@ -25,6 +25,8 @@ from softwet.errors import ConvergenceError, ParameterError
 #: the relative step of the one-sided differences (of max(|value|, the bounds' width / 10)):
 #: small against the curvature of theta_L in the coefficients, large against Newton's tolerance
 FD_STEP = 1e-4
+#: the relative step of the neo-Hookean model's differences (MacroForward.jacobian)
+MACRO_STEP = 1e-2
 
 
 @dataclass(frozen=True)
@@ -243,10 +245,14 @@ class MacroForward:
 
     def jacobian(self, values: Sequence[float], steps: Sequence[float],
                  which: Sequence[int] | None = None) -> np.ndarray:
+        """One-sided differences of solves from scratch, with MACRO_STEP / FD_STEP times the
+        given steps: each solve refines its own mesh, whose discretisation error differs
+        between nearby parameters, so the step must be large against it (theta_L is smooth
+        on that scale: its curvature in gamma^1 is that of eq:Young)."""
         f0 = self(values)
         cols = []
         for j in range(len(self.names)) if which is None else which:
-            h = steps[j]
+            h = steps[j] * MACRO_STEP / FD_STEP
             v = np.array(values, dtype=float)
             v[j] += h
             cols.append((self(v) - f0) / h)
