@@ -41,6 +41,7 @@ def explore(port: int, open_browser: bool, **kw: Any) -> None:
             serve(port=port, controls=controls, show=open_browser,
                   ready=lambda: click.echo(f"softwet explore: serving http://127.0.0.1:{port}/ "
                                            "(Ctrl-C stops)", err=True))
-        except KeyboardInterrupt:
-            click.echo("softwet explore: stopped", err=True)
+        except KeyboardInterrupt:  # a second Ctrl-C while the server shuts down
+            pass
+        click.echo("softwet explore: stopped", err=True)
 

@@ -14,8 +14,10 @@ attributes (the browser test reads them; docs/explorer.md).
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import html
 import math
+import signal
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
@@ -270,6 +272,12 @@ def serve(port: int = 5006, controls: Controls | None = None, show: bool = False
         ready()
     if show:
         server.io_loop.add_callback(server.show, "/")
+    # Ctrl-C and SIGTERM stop the loop from inside it: an exception raised by a signal handler
+    # can land in a callback that swallows it, and the server would go on
+    loop = server.io_loop.asyncio_loop
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        with contextlib.suppress(NotImplementedError, RuntimeError, ValueError):
+            loop.add_signal_handler(sig, server.io_loop.stop)  # not on Windows, main thread only
     try:
         server.io_loop.start()
     finally:
