@@ -318,3 +318,21 @@ def test_neo_hookean_fit_recovers_gamma_SV1() -> None:
     g = lam - 1 - np.log(lam)
     se_young = math.radians(0.1) / math.sqrt(np.sum((g / np.sin(np.radians(theta))) ** 2))
     assert se_young < res.stderr[0] < 3 * se_young
+
+
+def test_known_parameters_with_units() -> None:
+    """Known parameters with units are converted once (softwet.units): gamma_LV = 63 mN/m, a
+    Winkler stiffness and R give ell_ec = sqrt(gamma_LV / kappa) / R; the forward model built
+    from them has the dimensionless parameters; the radius converts a profile in um."""
+    from softwet.fit import forward_model
+
+    kappa = 0.063 / (1e-3 * 50e-6) ** 2  # N/m^3: ell_ec = 1e-3
+    known = {"gamma_LV": "63 mN/m", "winkler_stiffness": f"{kappa} N/m^3", "radius": "50 um",
+             "theta_Y0": 30.0, "gamma_SL1": 0.3}
+    prof = ProfileData(np.array([45.0, 55.0]), np.array([0.0, 0.05]), units="um",
+                       meta={"lam_inf": 1.5})
+    fwd = forward_model([AngleData(RIGID_LAM, np.full(3, 28.0)), prof],
+                        {"gamma_SV1": (0.2, 1.2)}, known=known)
+    assert fwd.base.ell_ec == pytest.approx(1e-3, rel=1e-12)
+    assert fwd.base.surface.gamma_LV == 1.0
+    assert np.allclose(fwd.observations[1].x, [0.9, 1.1], rtol=1e-14)

@@ -128,7 +128,7 @@ class DataSet:
         return d.xi if d.u is None else np.concatenate([d.xi, d.u])
 
 
-def _dataset(item: Any, kind: str | None, index: int) -> DataSet:
+def _dataset(item: Any, kind: str | None, index: int, radius: Any = None) -> DataSet:
     """A DataSet from AngleData/ProfileData or {"file"/"data", "kind", "lam_inf", "sigma",
     "radius"} (the TOML [[data]] table)."""
     opts: dict[str, Any] = {}
@@ -155,7 +155,7 @@ def _dataset(item: Any, kind: str | None, index: int) -> DataSet:
         sig = sig if given else np.full(item.lam_inf.size, SIGMA_GUESS["angles"])
         return DataSet(item, np.asarray(sig, float), given, obs, item.source or f"angles{index}")
     if isinstance(item, ProfileData):
-        item = item.in_drop_units(opts.get("radius"))
+        item = item.in_drop_units(opts.get("radius", radius))
         lam = opts.get("lam_inf", item.lam_inf)
         if lam is None:
             raise ParameterError(f"lam_inf of profile {item.source or index}", None,
@@ -414,16 +414,29 @@ def _prepare(data: Sequence[Any] | Any, unknowns: Mapping[str, Any] | Sequence[U
     if model not in ("meso", "macro"):
         raise ParameterError("model", model, "meso or macro (neo-Hookean)")
     items = data if isinstance(data, list | tuple) else [data]
-    sets = [_dataset(d, None, i) for i, d in enumerate(items)]
+    radius = (known or {}).get("radius")  # the drop's R with units: the profiles' default
+    sets = [_dataset(d, None, i, radius) for i, d in enumerate(items)]
     if not sets:
         raise ParameterError("data", items, "at least one data set")
     unk = unknowns_from(unknowns)
-    known = dict(known or {})
+    known = _dimensionless(model, dict(known or {}))
     for u in unk:
         if model not in FITTABLE[u.name]:
             raise ParameterError("unknown", u.name, f"a parameter of the {model} model")
         known.pop(u.name, None)
     return sets, unk, known
+
+
+def _dimensionless(model: str, known: dict[str, Any]) -> dict[str, Any]:
+    """Known parameters with units ('63 mN/m', radius = '50 um', shear_modulus = '3 kPa') as
+    the model's dimensionless ones, converted once (softwet.units.to_dimensionless,
+    docs/units.md); plain numbers pass unchanged."""
+    from softwet.units import looks_physical, to_dimensionless
+
+    if not any(looks_physical(v) for v in known.values()):
+        return known
+    geometry = known.pop("geometry", "plane")
+    return to_dimensionless(model, geometry, **known)[0]
 
 
 def forward_model(data: Sequence[Any] | Any, unknowns: Mapping[str, Any] | Sequence[Unknown],

@@ -45,15 +45,10 @@ DEFAULT_UNITS = {"1": "1", "angle": "deg", "length": "1"}
 
 
 def _registry() -> Any:
-    """The unit registry: softwet.units' when it exists (one registry for the package), else
-    pint's application registry."""
-    try:
-        from softwet.units import ureg  # type: ignore[attr-defined]
-    except ImportError:
-        import pint
+    """The package's one unit registry (softwet.units.registry, pint loaded on first use)."""
+    from softwet.units import registry
 
-        ureg = pint.get_application_registry()
-    return ureg
+    return registry()
 
 
 def parse_unit(text: str, dimension: str, where: str) -> Any:
