@@ -27,7 +27,6 @@ version = release
 extensions = [
     "myst_nb",               # markdown pages (myst-parser) and executed MyST notebooks
     "sphinx.ext.autodoc",
-    "sphinx.ext.napoleon",   # a few docstrings use 'Parameters'/'Returns' sections
     "sphinx.ext.mathjax",
     "sphinx.ext.viewcode",
     "softwet_api",
@@ -62,8 +61,6 @@ autodoc_member_order = "bysource"
 autodoc_typehints = "signature"
 autodoc_preserve_defaults = True
 autodoc_default_options = {"show-inheritance": False}
-napoleon_numpy_docstring = True
-napoleon_google_docstring = False
 
 # -- HTML ------------------------------------------------------------------------------------
 html_theme = "furo"

@@ -10,8 +10,10 @@ from __future__ import annotations
 
 import importlib
 import inspect
+import re
 import sys
 from collections.abc import Sequence
+from dataclasses import is_dataclass
 from types import ModuleType
 
 from docutils import nodes
@@ -21,6 +23,8 @@ from sphinx.errors import PycodeError
 from sphinx.pycode import ModuleAnalyzer
 from sphinx.util.docutils import SphinxDirective
 from sphinx.util.nodes import nested_parse_with_titles
+
+from softwet.parameters import specs
 
 
 def _kind(obj: object) -> str:
@@ -94,6 +98,27 @@ def api_lines(package: str, packages: Sequence[str] = ()) -> list[str]:
     return lines
 
 
+def _plain(text: str) -> str:
+    """Help text as reST that shows it as written: markup characters and a word-final ``_``
+    (a reference in reST) escaped."""
+    return re.sub(r"_(?=\W|$)", r"\\_", re.sub(r"([\\*|`])", r"\\\1", text))
+
+
+def parameter_doc(app: Sphinx, what: str, name: str, obj: object, options: object,
+                  lines: list[str]) -> None:
+    """A parameter dataclass's fields are declared with ``param(...)``, whose Spec holds their
+    help and range (the text of ``--help``): the class's reference lists them as its
+    parameters."""
+    if what != "class" or not (inspect.isclass(obj) and is_dataclass(obj)):
+        return
+    fields = specs(obj)
+    if fields:
+        lines.append("")
+        lines += [f":param {name}: {_plain(spec.help)}; {_plain(spec.allowed(name))}."
+                  for name, spec in fields.items()]
+        lines.append("")
+
+
 class SoftwetApi(SphinxDirective):
     """``.. softwet-api:: softwet.meso``: the reference of that package."""
 
@@ -111,4 +136,5 @@ class SoftwetApi(SphinxDirective):
 def setup(app: Sphinx) -> dict[str, bool]:
     app.add_config_value("softwet_api_packages", (), "env")
     app.add_directive("softwet-api", SoftwetApi)
+    app.connect("autodoc-process-docstring", parameter_doc)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
