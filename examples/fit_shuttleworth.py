@@ -41,10 +41,25 @@ def main(out_dir: str = "out/fit", geometry: str = "plane", ell_ec: float = 0.1,
         data.append({"kind": "profile", "file": out / "profile.csv",
                      "radius": f"{radius_um} um"})
     known = {k: v for k, v in truth.items() if k not in unknowns}
+    _write_config(out / "fit.toml", known, unknowns, data)  # the same fit: softwet fit fit.toml
     res = softwet.fit(data, {k: (0.0, 1.5, 0.45) for k in unknowns}, known=known,
                       profile_ci=profile_ci, out=out / "fit.json", plot=out / "fit.png")
     assert res.names == list(unknowns)
     return softwet.fit.load(out / "fit.json")  # what was written: the inputs and the fit
+
+
+def _write_config(path: Path, known: dict, unknowns: tuple[str, ...], data: list[dict]) -> None:
+    """The TOML of `softwet fit` for this fit (docs/fitting.md, Configuration)."""
+    def val(v: object) -> str:
+        return f'"{v}"' if isinstance(v, str) else repr(v)
+
+    lines = ['model = "meso"', 'out = "fit.json"', 'plot = "fit.png"', "", "[known]"]
+    lines += [f"{k} = {val(v)}" for k, v in known.items()]
+    lines += ["", "[unknowns]"] + [f"{k} = {{lo = 0.0, hi = 1.5, start = 0.45}}" for k in unknowns]
+    for d in data:
+        lines += ["", "[[data]]", f'kind = "{d["kind"]}"', f'file = "{Path(d["file"]).name}"']
+        lines += [f'radius = "{d["radius"]}"'] if "radius" in d else []
+    path.write_text("\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":
