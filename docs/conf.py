@@ -56,7 +56,7 @@ nb_merge_streams = True
 #: several of them is indexed on one page only (softwet_api.owner)
 softwet_api_packages = ("softwet", "softwet.meso", "softwet.macro", "softwet.physics",
                         "softwet.plots", "softwet.compare", "softwet.analysis", "softwet.io",
-                        "softwet.sweep")
+                        "softwet.sweep", "softwet.units", "softwet.fit", "softwet.explore")
 autodoc_member_order = "bysource"
 autodoc_typehints = "signature"
 autodoc_preserve_defaults = True

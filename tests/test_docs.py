@@ -132,12 +132,16 @@ def test_the_api_directive_documents_every_exported_name() -> None:
     lines = api.api_lines("softwet.io")
     assert [line for line in lines if line.startswith(".. auto")] == [
         ".. automodule:: softwet.io"] + [f".. autofunction:: softwet.io.{n}" for n in io.__all__]
-    kinds = {line.split("::")[1].strip(): line.split("::")[0][len(".. auto"):]
-             for line in api.api_lines("softwet.physics") + api.api_lines("softwet")
-             if line.startswith(".. auto")}
+    kinds = {m[2]: m[1] for line in api.api_lines("softwet.physics") + api.api_lines("softwet")
+             if (m := re.match(r"\.\. (?:auto|py:)(\w+):: (\S+)", line))}
     assert kinds["softwet.ParameterError"] == "exception"
     assert kinds["softwet.physics.SurfaceEnergies"] == "class"
     assert kinds["softwet.physics.GEOMETRIES"] == "data"
     assert kinds["softwet.physics.g"] == "function"
+    # a constant with the #: comment of the module that defines it, not its type's docstring
+    lines = api.api_lines("softwet.physics")
+    at = lines.index(".. py:data:: softwet.physics.GEOMETRIES")
+    assert lines[at + 1:at + 4] == [
+        "   :type: dict", "", "   the geometries by name (``geometry=`` in both models)"]
     # a module without __all__: the functions defined in it, not the ones it imports
     assert api.public_names(importlib.import_module("softwet.compare")) == ["soft_limit_pair"]
