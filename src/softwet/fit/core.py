@@ -446,7 +446,11 @@ def forward_model(data: Sequence[Any] | Any, unknowns: Mapping[str, Any] | Seque
     of the same design (``fit(..., forward=...)``: e.g. noise realisations) to keep its warm
     states."""
     sets, unk, known = _prepare(data, unknowns, model, known)
-    names, obs = [u.name for u in unk], [s.obs for s in sets]
+    return _make_forward(model, known, [u.name for u in unk], [s.obs for s in sets], levels)
+
+
+def _make_forward(model: str, known: dict[str, Any], names: list[str],
+                  obs: list[Observation], levels: int | None) -> MesoForward | MacroForward:
     try:
         return (MesoForward(known, names, obs) if model == "meso"
                 else MacroForward(known, names, obs, levels))
@@ -484,7 +488,7 @@ def fit(data: Sequence[Any] | Any, unknowns: Mapping[str, Any] | Sequence[Unknow
     sets, unk, known = _prepare(data, unknowns, model, known)
     names = [u.name for u in unk]
     if forward is None:
-        forward = forward_model(data, unk, model=model, known=known, levels=levels)
+        forward = _make_forward(model, known, names, [s.obs for s in sets], levels)
     elif not _same_design(forward, names, [s.obs for s in sets]):
         raise ParameterError("forward", type(forward).__name__, "a forward model of the same "
                              "unknowns and data design (prestretches, profile positions)")
