@@ -108,7 +108,7 @@ def test_the_sliders_ranges_are_checked() -> None:
 
 def test_the_readout_carries_what_was_solved(engine: Engine) -> None:
     pytest.importorskip("panel", reason="the explorer's page needs Panel (the explore extra)")
-    from softwet.explore.app import DIGITS, _readout
+    from softwet.explore.page import DIGITS, _readout
 
     view = engine.solve(Controls())
     html = _readout(view)
@@ -240,7 +240,7 @@ def _updated(page: Any, readout: Any) -> tuple[dict[str, str], float]:
 def _check_theta(shown: dict[str, str]) -> float:
     """The shown theta_L against softwet.meso.equilibrium for the shown parameters, to the
     shown digits (half a unit of the last one, plus the mesh dependence); the difference."""
-    from softwet.explore.app import DIGITS
+    from softwet.explore.page import DIGITS
 
     ref = _reference(_controls(shown)).theta_L_deg
     digits = len(shown["theta-l"].split(".")[1])
@@ -318,9 +318,8 @@ def test_the_page_answers_every_slider(server: str, record_property: Any) -> Non
         # theta_Y^0 far beyond 48.19 deg: refused (the dry substrate's tension), said on the page
         shown, ms = _drag(page, readout, "theta_Y0", 250)
         assert shown["theta-l"] == ""
-        alert = page.locator(".alert-danger, .bk-panel-models-markup-HTML").filter(
-            has_text="refuses")
-        assert "theta_Y0" in alert.first.inner_text()
+        alert = page.get_by_text("The model refuses these parameters")
+        assert alert.is_visible() and "theta_Y0" in alert.inner_text()
         times.append(("refusal", ms))
         browser.close()
     _report(record_property, "explorer_response_ms_all", times)

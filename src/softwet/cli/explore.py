@@ -32,7 +32,7 @@ def explore(port: int, open_browser: bool, **kw: Any) -> None:
     with user_errors():
         controls = CONTROLS.collect(kw)
         try:
-            from softwet.explore.app import serve
+            from softwet.explore.page import serve
         except ImportError as err:
             raise UserError(f"the explorer needs Panel ({err}): pip install 'softwet[explore]'"
                             ) from None

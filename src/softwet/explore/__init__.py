@@ -7,7 +7,7 @@ serves it on 127.0.0.1 (docs/explorer.md). Panel loads on first use of ``app`` o
 
 from softwet.lazy import lazy_exports
 
-_EXPORTS = {"Engine": "engine", "Controls": "engine", "View": "engine", "app": "app",
-            "serve": "app"}
+_EXPORTS = {"Engine": "engine", "Controls": "engine", "View": "engine", "app": "page",
+            "serve": "page"}
 __all__ = list(_EXPORTS)
 __getattr__ = lazy_exports(__name__, _EXPORTS)

@@ -1,6 +1,6 @@
 """The explorer's engine: mesoscopic equilibria on demand, warm-started from the nearest state.
 
-No web code here (softwet.explore.app is the page): ``Engine.solve(controls)`` returns a ``View``,
+No web code here (softwet.explore.page is the page): ``Engine.solve(controls)`` returns a ``View``,
 the equilibrium of softwet.meso for the slider values ``Controls`` or the message of the model's
 refusal. A new request starts from the converged state of the cache whose slider values are
 closest (``distance``) and walks to the target one parameter at a time, each by a short natural
