@@ -76,7 +76,7 @@ def prestretches(observations: Sequence[Observation]) -> list[float]:
 
 class MesoForward:
     """The mesoscopic model at the ``known`` parameters (MesoParams fields and surface fields,
-    softwet.meso.MesoParams.with_) with the unknowns ``names``; warm-started (module docstring).
+    ``softwet.meso.MesoParams.with_``) with the unknowns ``names``; warm-started (module docstring).
 
     The Jacobian comes from the sensitivities dz/dp = -J^-1 dG/dp of the converged states (the
     registry's exact parameter derivatives, softwet.meso.params.parameter_derivatives) where
