@@ -149,7 +149,9 @@ class ExplorerPage:
                      legend_label="λ")
         self.lam_inf_line = Span(dimension="width", line_dash="dashed", line_color="gray")
         stretch.add_layout(self.lam_inf_line)
-        theta = _figure("liquid angle", "ℓ_ec / r", "θ (deg)", x_axis_type="log",
+        theta = _figure("liquid angle θ_L; dashed: Young θ_Y(λ∞), the rigid limit; dotted: "
+                        "Neumann's balance of the tip's tensions, the soft limit", "ℓ_ec / r",
+                        "θ (deg)", x_axis_type="log",
                         y_range=Range1d(0, 1))
         self.young = Span(dimension="width", line_dash="dashed", line_color="black")
         self.neumann = Span(dimension="width", line_dash="dotted", line_color="firebrick",
@@ -195,10 +197,10 @@ class ExplorerPage:
         self.readout.object = _readout(view)
 
     def _zoom(self, res: Any) -> None:
-        """The ridge's window: a few ell_ec around the contact line (at least the film's
-        contact-line zone, at most half the drop)."""
+        """The ridge's window: 3 ell_ec (its Winkler width) either side of the contact line, at
+        least the film's contact-line zone, at most 0.6 r."""
         h_a = res.params.h_a
-        w = min(max(5 * res.ell_ec, 40 * h_a), 0.6 * res.r)
+        w = min(max(3 * res.ell_ec, 40 * h_a), 0.6 * res.r)
         x0 = res.r
         sel = np.abs(res.x - x0) <= w
         lo = float(min(res.xi[sel].min(), 0.0))
