@@ -16,7 +16,7 @@ __version__ = "0.1.0"
 __all__ = ["ConvergenceError", "ParameterError", "SurfaceEnergies", "VanDerWaals",
            "WettingPotential"]
 _SUBPACKAGES = ("meso", "macro", "plots", "compare", "sweep", "analysis", "io", "reproduce",
-                "units", "fit")
+                "units", "fit", "explore")
 
 
 def __getattr__(name: str) -> Any:
