@@ -118,6 +118,24 @@ def test_the_readout_carries_what_was_solved(engine: Engine) -> None:
     assert 'data-theta-l=""' in refused
 
 
+def test_a_failing_solve_shows_on_the_page(engine: Engine) -> None:
+    pytest.importorskip("panel", reason="the explorer's page needs Panel (the explore extra)")
+    import asyncio
+
+    from softwet.explore.page import ExplorerPage
+
+    class Broken:
+        def solve(self, controls: Controls) -> Any:
+            raise RuntimeError("no luck")
+
+    page = ExplorerPage(engine, Controls())
+    page.show(engine.solve(Controls()))
+    page.engine = Broken()
+    asyncio.run(page._changed())
+    assert page.alert.visible and "RuntimeError: no luck" in page.alert.object
+    assert 'data-theta-l=""' in page.readout.object
+
+
 def test_the_command_line() -> None:
     run = CliRunner().invoke(main, ["explore", "--help"])
     assert run.exit_code == 0 and "127.0.0.1" in run.output

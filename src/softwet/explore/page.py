@@ -57,15 +57,15 @@ class ExplorerPage:
         self.engine = engine
         spec = specs(Controls)
         self.sliders = {
-            name: pn.widgets.FloatSlider(name=_LABELS[name], start=spec[name].lo,
+            name: pn.widgets.FloatSlider(label=_LABELS[name], start=spec[name].lo,
                                          end=spec[name].hi, step=_STEPS[name],
                                          value=getattr(controls, name), sizing_mode="stretch_width")
             for name in ("theta_Y0", "sv_over_sl", "lam_inf")}
         lo, hi = (math.log10(spec["ell_ec"].lo), math.log10(spec["ell_ec"].hi))
         self.softness = pn.widgets.FloatSlider(
-            name="log₁₀(ℓ_ec / R)", start=lo, end=hi, step=LOG_STEP,
+            label="log₁₀(ℓ_ec / R)", start=lo, end=hi, step=LOG_STEP,
             value=round(math.log10(controls.ell_ec), 6), sizing_mode="stretch_width")
-        self.geometry = pn.widgets.RadioButtonGroup(name="geometry",
+        self.geometry = pn.widgets.RadioButtonGroup(label="geometry",
                                                     options=list(spec["geometry"].choices),
                                                     value=controls.geometry)
         for w in (*self.sliders.values(), self.softness):
@@ -98,7 +98,11 @@ class ExplorerPage:
             while self._pending is not None:
                 target, self._pending = self._pending, None
                 self.status.object = "<i>computing…</i>"
-                view = await loop.run_in_executor(_EXECUTOR, self.engine.solve, target)
+                try:
+                    view = await loop.run_in_executor(_EXECUTOR, self.engine.solve, target)
+                except Exception as err:  # any failure shows on the page, not only in a log
+                    view = View(target, message=f"The computation failed: "
+                                                f"{type(err).__name__}: {err}")
                 await self._show_locked(view)
         finally:
             self._busy = False
