@@ -66,17 +66,3 @@ autodoc_default_options = {"show-inheritance": False}
 html_theme = "furo"
 html_title = f"softwet {release}"
 html_static_path: list[str] = []
-#: pages of issue 15 written in parallel: index.md names them in its toctree, and a page that
-#: does not exist (yet) is dropped from it when index.md is read, so the build stays clean
-OPTIONAL_PAGES = ("units", "fitting", "explorer")
-
-
-def _drop_missing_pages(app: object, docname: str, source: list[str]) -> None:
-    if docname == "index":
-        missing = {p for p in OPTIONAL_PAGES if not (HERE / f"{p}.md").exists()}
-        source[0] = "\n".join(line for line in source[0].split("\n")
-                              if line.strip() not in missing)
-
-
-def setup(app: object) -> None:
-    app.connect("source-read", _drop_missing_pages)

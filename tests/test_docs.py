@@ -53,15 +53,12 @@ def test_every_page_is_in_the_site() -> None:
     assert pages - reachable() == set()
 
 
-def test_optional_pages_are_named_in_the_index() -> None:
-    """The pages other parts of issue 15 add are in the index's toctree (docs/conf.py drops the
-    ones that do not exist yet), and index.md names every capability page."""
-    conf_source = (DOCS / "conf.py").read_text()
-    optional = ast.literal_eval(re.search(r"OPTIONAL_PAGES = (\(.*?\))", conf_source)[1])
-    entries = toctree_entries(DOCS / "index.md")
+def test_the_index_names_every_capability_page() -> None:
+    """One page per capability (issue 15, item 5), each in the index's toctrees."""
     capabilities = {"equilibria", "continuation", "dynamics", "macro", "sweeps", "results",
                     "studies", "units", "fitting", "explorer"}
-    assert set(optional) <= entries and capabilities <= entries
+    assert capabilities <= toctree_entries(DOCS / "index.md")
+    assert all((DOCS / f"{page}.md").exists() for page in capabilities)
 
 
 def tutorial_code(path: Path) -> str:
