@@ -11,7 +11,7 @@ parameter). A step that fails is halved. Only a geometry without any cached stat
 (softwet.meso.equilibria.initial_state, as ``equilibrium`` does).
 
 The state reached is the same equilibrium as ``softwet.meso.equilibrium`` computes from scratch
-on its own mesh: theta_L agrees to the discretisation's mesh dependence (measured <= 1e-5 deg,
+on its own mesh: theta_L agrees to the mesh dependence of the discretisation (measured <= 1.1e-5 deg,
 docs/explorer.md), below the three decimals the page shows.
 """
 
