@@ -6,8 +6,8 @@ it (softwet.meso.equilibria.resolve): a neighbouring equilibrium costs a few New
 instead of a cold start and homotopy in ell_ec, so the evaluations run in-process, in sequence
 (docs/fitting.md, "Cost"). Its Jacobian is one-sided differences on the *same* mesh (no remesh
 between the base and the perturbed state, which would move theta_L by the discretisation error)
-of the states linearised with the exact sensitivities dz/dt = -J^-1 dG/dt where the unknowns are
-continuation parameters (softwet.meso.params.CONTINUATION: gamma_SV1, gamma_SL1, ell_ec).
+of the states linearised with the sensitivities dz/dt = -J^-1 dG/dt (dG/dt exact from the
+registry softwet.meso.params.CONTINUATION for gamma_SV1 and ell_ec).
 ``MacroForward`` solves the neo-Hookean model anew for every evaluation.
 """
 
@@ -78,11 +78,11 @@ class MesoForward:
     """The mesoscopic model at the ``known`` parameters (MesoParams fields and surface fields,
     ``softwet.meso.MesoParams.with_``) with the unknowns ``names``; warm-started (module docstring).
 
-    The Jacobian comes from the sensitivities dz/dp = -J^-1 dG/dp of the converged states (the
-    registry's exact parameter derivatives, softwet.meso.params.parameter_derivatives) where
-    every unknown is a continuation parameter (gamma_SV1, gamma_SL1, ell_ec): the observables
-    of z + h dz/dp, on the same mesh, without a Newton solve; otherwise by Newton from the
-    perturbed parameters. The sensitivities also predict the next base state,
+    The Jacobian comes from the sensitivities dz/dp = -J^-1 dG/dp of the converged states: dG/dp
+    the registry's exact parameter derivative (softwet.meso.params.parameter_derivatives) for a
+    continuation parameter (gamma_SV1, ell_ec), else the difference of the residuals of the two
+    parameter sets at z (gamma_SL1, gamma_SL0, theta_Y0); the observables of z + h dz/dp, on
+    the same mesh, without a Newton solve. The sensitivities also predict the next base state,
     z + sum_j dz/dp_j dp_j, so that a step of the fit costs one or two Newton iterations.
     """
 
@@ -90,7 +90,7 @@ class MesoForward:
 
     def __init__(self, known: Mapping[str, Any], names: Sequence[str],
                  observations: Sequence[Observation], mesh: Any = None) -> None:
-        from softwet.meso import CONTINUATION, NEWTON, MeshOptions, MesoParams
+        from softwet.meso import NEWTON, MeshOptions, MesoParams
 
         self.base = MesoParams().with_(**{k: v for k, v in known.items() if k != "lam_inf"})
         self.names = tuple(names)
@@ -101,7 +101,8 @@ class MesoForward:
         self.states: dict[float, Any] = {}
         #: {lam: (values, state, dz/dt columns)} of the last Jacobian (the predictor)
         self.sens: dict[float, tuple[np.ndarray, Any, np.ndarray]] = {}
-        self.linear = all(n in CONTINUATION for n in self.names)
+        #: linearised Jacobian columns (False: a Newton solve per column, for comparison)
+        self.linear = True
         self.evaluations = 0  # converged equilibria (base states)
         self.perturbed = 0  # perturbed states of the Jacobian (linear or by Newton)
         self._last: tuple[tuple[float, ...], dict[float, Any]] | None = None
@@ -171,6 +172,7 @@ class MesoForward:
                  which: Sequence[int] | None = None) -> np.ndarray:
         """d predictions / d values (the columns ``which``, default all) by one-sided
         differences on the base states' meshes (class docstring)."""
+        from softwet.meso import CONTINUATION
         from softwet.meso.equilibria import State, solve
         from softwet.meso.problem import MesoProblem
         from softwet.solvers import NewtonStats
@@ -182,9 +184,21 @@ class MesoForward:
         dz: dict[float, np.ndarray] = {}
         if self.linear:
             for lam, st in states.items():
-                _, J = st.problem.residual_jacobian(st.z)
-                dz[lam] = np.column_stack([-J.solve(st.problem.dresidual(st.z, n))
-                                           for n in self.names])
+                pr = st.problem
+                _, J = pr.residual_jacobian(st.z)
+                cols = []
+                for j, n in enumerate(self.names):
+                    if n in CONTINUATION:  # the registry's exact dG/dt
+                        dG = pr.dresidual(st.z, n)
+                    else:  # dG/dp from the residuals of the two parameter sets at z (one
+                        # Newton step's right-hand side; exact where G is affine in p, as in
+                        # gamma_SL1, gamma_SL0: eq:gammaslmacro)
+                        v = np.array(values, dtype=float)
+                        v[j] += steps[j]
+                        moved = MesoProblem(self.params(v, lam), pr.X, pr.i_pin)
+                        dG = (moved.residual(st.z) - pr.residual(st.z)) / steps[j]
+                    cols.append(-J.solve(dG))
+                dz[lam] = np.column_stack(cols)
                 self.sens[lam] = (np.array(values, float), st, dz[lam])
         cols = []
         for j in which:

@@ -103,8 +103,6 @@ CONTINUATION: dict[str, ContinuationParameter] = {c.name: c for c in (
     ContinuationParameter("ell_ec", True, r"$\ell_{\rm ec}/r$"),
     ContinuationParameter("lam_inf", False, r"$\lambda_\infty$"),
     ContinuationParameter("gamma_SV1", False, r"$\gamma^1_{SV}/\gamma_{LV}$"),
-    # (softwet.fit: the sensitivities of a fit of gamma_SL1 use it)
-    ContinuationParameter("gamma_SL1", False, r"$\gamma^1_{SL}/\gamma_{LV}$"),
     ContinuationParameter("volume", False, "liquid volume"),
     ContinuationParameter("bond", False, "Bo"),
 )}
