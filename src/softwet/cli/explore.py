@@ -11,7 +11,7 @@ from softwet.cli.options import OptionGroup, apply
 from softwet.explore.engine import Controls
 
 #: the start values of the sliders (their ranges are the Specs of Controls)
-CONTROLS = OptionGroup(Controls)
+CONTROLS = OptionGroup(Controls, units=False)  # the sliders' values, dimensionless
 
 
 @click.command("explore")

@@ -65,7 +65,9 @@ class OptionGroup:
 
     ``prefix`` goes before the option names (``mesh`` -> ``--mesh-dx-cl``); ``table`` is the
     TOML table that may hold them; ``defaults`` an instance whose values are the defaults (the
-    class's own defaults if None); ``only`` / ``exclude`` select fields.
+    class's own defaults if None); ``only`` / ``exclude`` select fields; ``units``: the fields
+    with a physical dimension (softwet.units.DIMENSIONS) also take a quantity with units (a
+    command that converts them with softwet.cli.units).
     """
 
     cls: type
@@ -74,6 +76,7 @@ class OptionGroup:
     defaults: Any = None
     only: tuple[str, ...] | None = None
     exclude: tuple[str, ...] = ()
+    units: bool = True
 
     def fields(self) -> dict[str, Spec]:
         """{field: spec} of the offered fields."""
@@ -106,7 +109,7 @@ class OptionGroup:
                 out.append(click.option(flag, dest, type=click.Choice(spec.choices),
                                         default=default, help=spec.help + shown))
             else:
-                units = name in DIMENSIONS and spec.kind is float
+                units = self.units and name in DIMENSIONS and spec.kind is float
                 out.append(click.option(flag, dest, type=SpecType(spec, name, units),
                                         default=default, help=spec.help + shown
                                         + (" (or with units)" if units else "")))
