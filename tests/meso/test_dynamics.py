@@ -36,9 +36,12 @@ def _diff(d):
     return m
 
 
-@pytest.mark.parametrize("periodic,long_wave", [(False, False), (True, False), (False, True)])
-def test_jacobian_matches_finite_differences(periodic, long_wave):
-    d, rng = _system(periodic, p=P.with_(long_wave=long_wave))
+@pytest.mark.parametrize("periodic,long_wave,bond",
+                         [(False, False, 0.0), (True, False, 0.0), (False, True, 0.0),
+                          (False, False, 4.0)])
+def test_jacobian_matches_finite_differences(periodic, long_wave, bond):
+    """bond > 0: the hydrostatic Hessian's h row enters the pressure rows."""
+    d, rng = _system(periodic, p=P.with_(long_wave=long_wave, bond=bond))
     y = d.state(*_fields(d)) + 1e-3 * rng.standard_normal(d.N)
     y[d.dirichlet] = 0.0
     yp = 0.1 * rng.standard_normal(d.N)

@@ -12,7 +12,6 @@ import pytest
 from softwet.analysis import sessile_drop
 from softwet.errors import ParameterError
 from softwet.meso import CONTINUATION, MesoParams, branch, equilibrium
-from softwet.meso.dynamics import Kinetics, MesoDynamics
 from softwet.meso.energy import NFIELD, MesoEnergy, banded_to_dense
 from softwet.meso.evolution import evolve
 from softwet.meso.mesh import MeshOptions
@@ -76,26 +75,6 @@ def test_gradient_and_hessian_with_gravity_and_a_layer_vs_finite_differences(geo
         assert G[k] == pytest.approx(g_fd, rel=1e-6, abs=1e-8 * np.abs(G).max())
         h_fd = (E.gradient(y + dy, par) - E.gradient(y - dy, par)) / (2 * e)
         assert np.abs(H[:, k] - h_fd).max() < 1e-6 * np.abs(H).max()
-
-
-def test_dynamics_jacobian_with_gravity_vs_finite_differences() -> None:
-    """The dynamics take the hydrostatic Hessian's h row into the pressure rows."""
-    p = MesoParams(ell_ec=0.3, h_a=0.01, bond=4.0).with_(lam_inf=1.2, gamma_SV1=1.0)
-    rng = np.random.default_rng(0)
-    d = MesoDynamics(p, np.sort(rng.uniform(-1, 1, 25)), Kinetics(2.0, 3.0))
-    x = d.x
-    y = d.state(0.02 + 0.1 * np.exp(-4 * x**2), 0.01 * np.cos(x),
-                d.du * x + 0.01 * np.sin(2 * x) * (1 - x**2)) + 1e-3 * rng.standard_normal(d.N)
-    y[d.dirichlet] = 0.0
-    yp = 0.1 * rng.standard_normal(d.N)
-    cj, e = 7.0, 1e-7
-    J = d.jacobian(y, cj).toarray()
-    fd = np.empty_like(J)
-    for k in range(d.N):
-        dy = np.zeros(d.N)
-        dy[k] = e
-        fd[:, k] = (d.residual(y + dy, yp + cj * dy) - d.residual(y - dy, yp - cj * dy)) / (2 * e)
-    assert np.abs(J - fd).max() < 1e-6 * np.abs(J).max()
 
 
 @pytest.fixture(scope="module")
