@@ -97,9 +97,8 @@ class MacroSolver:
         if self.coarse:  # a level that only leads to the next one: INTERMEDIATE_TOL is enough
             opts = replace(opts, tol=max(opts.tol, INTERMEDIATE_TOL))
         # the residual is a force per unit length of contact line times the geometry's measure
-        # there (2 pi R around an axis): scaled so, the tolerance means the same in both
-        if (scale := self.params.geom.measure(1.0)) != 1:
-            opts = replace(opts, tol=opts.tol * scale)
+        # there (1 in the plane, 2 pi R around an axis): scaled so, the tolerance means the same
+        opts = replace(opts, tol=opts.tol * self.params.geom.measure(1.0))
         self._predict(math.log(ell_ec))
         st = newton(self.model, self.gf, opts, f" at ell_ec = {ell_ec:.4g}", max_jacobians)
         self.model.update_load(self.gf.vec.FV().NumPy())  # gravity: at the state newton kept
