@@ -102,6 +102,11 @@ TARGETS = {
 }
 
 
+# The issue states the baseline's steep drop as "over 10 minutes": stopping it there shows that
+# without spending the rest of --timeout on a refinement that does not end.
+CAPS = {"steep": 600.0}
+
+
 def seconds(cell: str) -> float:
     return float(cell.lstrip("> ").split()[0])
 
@@ -114,8 +119,9 @@ def main(baseline: str | None = None, only: list[str] | None = None, timeout: fl
     for name, (label, limit, fun) in TARGETS.items():
         if only and name not in only:
             continue
-        mine = fun(SRC, timeout)
-        base = fun(baseline, timeout) if baseline else "-"
+        cap = min(timeout, CAPS.get(name, timeout))
+        mine = fun(SRC, cap)
+        base = fun(baseline, cap) if baseline else "-"
         ratio = f"{seconds(base) / seconds(mine):.1f}x" if baseline else "-"
         met = "met" if seconds(mine) < limit else "NOT met"
         print(f"| {label} | < {limit:g} s ({met}) | {mine} | {base} | {ratio} | "

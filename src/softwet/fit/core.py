@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 import time
 import warnings
 from collections.abc import Mapping, Sequence
@@ -518,7 +519,7 @@ def fit(data: Sequence[Any] | Any, unknowns: Mapping[str, Any] | Sequence[Unknow
     se = np.where([not o and r for o, r in zip(ok, _in_null(Jw, scale), strict=True)],
                   np.inf, se)
     for m in msgs:
-        warnings.warn(m, NonIdentifiableWarning, stacklevel=2)
+        warnings.warn(m, NonIdentifiableWarning, stacklevel=_outside_softwet())
     z = 1.959963984540054
     wald = [[float(b - z * s), float(b + z * s)] for b, s in zip(best, se, strict=True)]
     ci = [[math.nan, math.nan] for _ in names]
@@ -539,6 +540,17 @@ def fit(data: Sequence[Any] | Any, unknowns: Mapping[str, Any] | Sequence[Unknow
     if plot is not None:
         res.plot(plot)
     return res
+
+
+def _outside_softwet() -> int:
+    """The stacklevel of warnings.warn called here that names the first frame outside the
+    package: the user's line, whether fit was called as softwet.fit(...), softwet.fit.fit(...)
+    or by the CLI."""
+    pkg = str(Path(__file__).resolve().parents[1])
+    frame, level = sys._getframe(1), 1
+    while frame is not None and str(Path(frame.f_code.co_filename).resolve()).startswith(pkg):
+        frame, level = frame.f_back, level + 1
+    return level
 
 
 def _result(model: str, names: list[str], best: np.ndarray, se: np.ndarray, corr: np.ndarray,
