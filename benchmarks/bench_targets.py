@@ -43,6 +43,8 @@ out = {"s": time.perf_counter() - t, "point": max(p.seconds for p in r.points[1:
 """),
     "steep": ("meso equilibrium theta_Y^0 = 48.19 deg, ell_ec = 100", 10.0, """
 from softwet.meso import equilibrium
+# before issue 12 softwet.meso.equilibrium was the module of the function
+equilibrium = getattr(equilibrium, "equilibrium", equilibrium)
 t = time.perf_counter()
 r = equilibrium(theta_Y0=48.19, ell_ec=100.0)
 out = {"s": time.perf_counter() - t, "theta": r.theta_L_deg}

@@ -22,6 +22,7 @@ Q_ = softwet.Q_
 #: a glycerol drop (gamma_LV = 63 mN/m) of R = 50 um on a 3 kPa gel (docs/units.md)
 GLYCEROL = {"gamma_LV": "63 mN/m", "radius": "50 um"}
 GAMMA, R, G = 63e-3, 50e-6, 3e3  # SI, the oracle's floats
+GLYCEROL_ARGS = ("--gamma-lv", "63 mN/m", "--radius", "50 um")
 
 
 # -- the groups, against the formulas in plain floats ------------------------------------------
@@ -242,4 +243,78 @@ def test_cli_meso_run_writes_si_variables(tmp_path: Path, meso_pair: tuple) -> N
     ds = softwet.io.read_netcdf(out)
     assert float(ds["ridge_height_si"]) == pytest.approx(plain.scalars["ridge_height"] * R,
                                                          rel=1e-10)
+    assert ds["energy_si"].attrs["units"] == "J/m"
+
+
+# -- ranges of a branch or a chain, and the SI variables of a run ------------------------------
+@pytest.mark.parametrize(("model", "name", "value", "expected"), [
+    ("macro", "ell_ec", "5 um", 0.1),
+    ("macro", "ell_ec", "3 kPa", GAMMA / (G * R)),
+    ("meso", "ell_ec", "1 kPa/um", math.sqrt(GAMMA / 1e9) / R),
+    ("meso", "bond", "1260 kg/m^3", 1260 * 9.80665 * R**2 / GAMMA),
+    ("meso", "gamma_SV1", "31.5 mN/m", 0.5),
+    ("meso", "lam_inf", "1.2", 1.2),
+])
+def test_a_range_value_in_units_is_the_parameter(model: str, name: str, value: str,
+                                                  expected: float) -> None:
+    assert softwet.units.convert_value(model, "plane", name, value, **GLYCEROL) == \
+        pytest.approx(expected, rel=1e-14)
+
+
+@pytest.mark.parametrize(("model", "name", "value", "says"), [
+    ("macro", "ell_ec", "1 kPa/um", "shear_modulus"),   # a Winkler stiffness: meso only
+    ("meso", "lam_inf", "1.2 m", "a plain number"),
+    ("macro", "ell_ec", "3 kPa", "gamma_LV"),            # no gamma_LV in units to scale it
+])
+def test_a_range_value_of_the_wrong_kind_is_refused(model: str, name: str, value: str,
+                                                    says: str) -> None:
+    inputs = {"radius": "50 um"} if says == "gamma_LV" else GLYCEROL
+    with pytest.raises(ParameterError, match=says):
+        softwet.units.convert_value(model, "plane", name, value, **inputs)
+
+
+def test_cli_branch_range_in_units_is_the_dimensionless_branch(tmp_path: Path) -> None:
+    """ell_ec from 5 to 10 um for R = 50 um is the branch 0.1 .. 0.2; the stop given as the
+    Winkler stiffness that makes ell_ec = 0.2 (kappa = gamma_LV / (0.2 R)^2) is the same."""
+    base = ("meso", "branch", "--param", "ell-ec", "--h-a", "5e-3", "--points", "3")
+    kappa = f"{GAMMA / (0.2 * R) ** 2} N/m^3"
+    runs = {"plain": ("--start", "0.1", "--stop", "0.2"),
+            "units": ("--start", "5 um", "--stop", kappa, *GLYCEROL_ARGS)}
+    ds = {}
+    for key, args in runs.items():
+        code, text = _cli(*base, *args, "--out", str(tmp_path / f"{key}.nc"))
+        assert code == 0, text
+        ds[key] = softwet.io.read_netcdf(tmp_path / f"{key}.nc")
+    np.testing.assert_allclose(ds["units"]["ell_ec"], ds["plain"]["ell_ec"], rtol=1e-12)
+    np.testing.assert_allclose(ds["units"]["theta_L_deg"], ds["plain"]["theta_L_deg"],
+                               rtol=1e-10)
+    assert ds["units"]["ell_ec"][[0, -1]].values == pytest.approx([0.1, 0.2], rel=1e-12)
+    code, text = _cli(*base, "--start", "5 um", "--stop", "0.2", "--explain-units")
+    assert code == 2 and "--start" in text and "radius" in text, text  # a length needs R
+
+
+def test_cli_chain_range_as_moduli(tmp_path: Path) -> None:
+    """--ell-ec-start/stop as shear moduli: the chain runs at ell_ec = gamma_LV / (G R)."""
+    out = tmp_path / "chain.nc"
+    code, text = _cli("macro", "chain", "--ell-ec-start", "30 kPa", "--ell-ec-stop", "3 kPa",
+                      "--points", "2", "--levels", "0", *GLYCEROL_ARGS, "--out", str(out))
+    assert code == 0, text
+    ds = softwet.io.read_netcdf(out)
+    assert ds["ell_ec"].values == pytest.approx([GAMMA / (3e4 * R), GAMMA / (G * R)], rel=1e-12)
+    code, text = _cli("macro", "chain", "--ell-ec-start", "3 mPa", "--levels", "0",
+                      *GLYCEROL_ARGS)
+    assert code == 2 and "--ell-ec-start" in text, text  # ell_ec = 4.2e5: outside its range
+
+
+def test_cli_evolve_writes_si_variables(tmp_path: Path) -> None:
+    out = tmp_path / "run.nc"
+    code, text = _cli("meso", "evolve", "--h-a", "5e-3", "--mesh-dx-cl", "1", "--mesh-growth",
+                      "0.2", "--t-end", "1", "--snapshots", "2", "--winkler-stiffness",
+                      "0.25 kPa/um", *GLYCEROL_ARGS, "--out", str(out))
+    assert code == 0, text
+    ds = softwet.io.read_netcdf(out)
+    for name in ("h", "xi", "u", "x"):
+        np.testing.assert_allclose(ds[f"{name}_si"], ds[name] * R, rtol=1e-14)
+        assert ds[f"{name}_si"].attrs["units"] == "m"
+    np.testing.assert_allclose(ds["energy_si"], ds["energy"] * GAMMA * R, rtol=1e-14)
     assert ds["energy_si"].attrs["units"] == "J/m"

@@ -7,7 +7,7 @@ class ParameterError(ValueError):
     """A parameter is outside its admissible range; the message names it, its value and the range."""
 
     def __init__(self, name: str, value: object, allowed: str, why: str = "") -> None:
-        self.name, self.value, self.allowed = name, value, allowed
+        self.name, self.value, self.allowed, self.why = name, value, allowed, why
         msg = f"{name} = {value!r} is not allowed: expected {allowed}"
         super().__init__(msg + (f" ({why})" if why else ""))
 

@@ -64,6 +64,9 @@ DIMENSIONALITY = {
     "angle": ("", "'21 deg'"),
 }
 STANDARD_GRAVITY = "9.80665 m/s^2"
+#: the physical-only inputs that fix a parameter in its place (convert: ell_ec from a modulus or
+#: a Winkler stiffness, bond from a density), so that a range of it may be given as them
+FIXED_BY = {"ell_ec": ("shear_modulus", "winkler_stiffness"), "bond": ("density",)}
 
 
 @cache
@@ -421,6 +424,31 @@ def _check_dimension(name: str, given: Any, value: Any, dim: str, geometry: str)
                "layer_depth")
     noun = {"stiffness": "Winkler stiffness"}.get(dim, dim)
     raise ParameterError(name, given, f"a {noun} (e.g. {DIMENSIONALITY[dim][1]})", why)
+
+
+def convert_value(model: str, geometry: str, name: str, value: Any, **inputs: Any) -> float:
+    """The dimensionless value of the parameter ``name`` given as ``value``: a plain number (as
+    it is), a quantity of the parameter's own dimension ('5 um' for ell_ec), or one of an input
+    that fixes it in its place (FIXED_BY: ell_ec as '3 kPa' or '1 kPa/um', bond as
+    '1260 kg/m^3'), converted with the scales of ``inputs`` (radius, gamma_LV, ...; as for
+    ``convert``, whose rules and errors apply). For the start and stop of a branch or chain."""
+    if not looks_physical(value):
+        return float(value.magnitude if is_quantity(value) else value)
+    q = parse(name, value)
+    allowed = INPUTS[model] if model in INPUTS else {}
+    sources = [s for s in (name, *FIXED_BY.get(name, ())) if s in allowed]
+    for source in sources:
+        try:
+            _check_dimension(source, value, q, allowed[source], geometry)
+        except ParameterError:
+            continue
+        others = {k: v for k, v in inputs.items() if k not in (name, *FIXED_BY.get(name, ()))}
+        return float(convert(model, geometry, **others, **{source: value}).params[name])
+    kinds = " or ".join(f"{source} (e.g. {DIMENSIONALITY[allowed[source]][1]})"
+                        if allowed[source] in DIMENSIONALITY else source for source in sources)
+    raise ParameterError(name, value, f"a plain number or a quantity of {kinds}" if sources
+                         else "a plain number", f"{_text(q)} has the dimension "
+                         f"{q.dimensionality}")
 
 
 def to_dimensionless(model: str, geometry: str = "plane", **inputs: Any

@@ -35,15 +35,20 @@ REFINE = OptionGroup(RefineOptions, table="refine")
 SOLVER = OptionGroup(NewtonOptions, table="solver", defaults=NEWTON)
 _BAR = "{desc}: {n_fmt}/{total_fmt}|{bar}| {elapsed}{postfix}"
 #: ell_ec of a chain: checked as MacroParams.ell_ec is
-_ELL = SpecType(specs(MacroParams)["ell_ec"], "ell_ec")
+_ELL = SpecType(specs(MacroParams)["ell_ec"], "ell_ec", units=True)
 EXTRA = (("substrate_area_change", "relative substrate area change"),
          ("theta_L_error", "theta_L change at the last level"))
 
 
-def macro_setup(kw: dict[str, Any], model: OptionGroup = MODEL) -> dict[str, Any]:
+def macro_setup(kw: dict[str, Any], model: OptionGroup = MODEL,
+                ranges: dict[str, Any] | None = None) -> dict[str, Any]:
     """Pop the macro options from ``kw``: params, refine_opts and newton_opts keywords (inputs
-    with units converted first)."""
-    convert_options(kw, "macro", SURFACE, model)
+    with units converted first; ``ranges``: a chain's ell_ec start and stop, converted in place
+    and checked)."""
+    convert_options(kw, "macro", SURFACE, model, varied="ell_ec" if ranges else None,
+                    ranges=ranges)
+    for opt, value in (ranges or {}).items():
+        ranges[opt] = _ELL.spec.validate(opt, value)
     return {"params": model.collect(kw, surface=SURFACE.collect(kw)),
             "refine_opts": REFINE.collect(kw), "newton_opts": SOLVER.collect(kw)}
 
@@ -116,9 +121,10 @@ def macro_equilibrium_cmd(out: Path | None, plot: Path | None, vtk: Path | None,
 
 @macro.command("chain", cls=Command)
 @click.option("--ell-ec-start", type=_ELL, default=1e-3, show_default=True,
-              help="first elastocapillary length gamma_LV / G [R]")
+              help="first elastocapillary length gamma_LV / G [R]; or with units, a length "
+              "('5 um') or a shear modulus ('3 kPa')")
 @click.option("--ell-ec-stop", type=_ELL, default=1e2, show_default=True,
-              help="last elastocapillary length [R]")
+              help="last elastocapillary length [R] (as --ell-ec-start)")
 @click.option("--points", type=click.IntRange(min=2), default=11, show_default=True,
               help="number of log-spaced values from start to stop")
 @click.option("--until-lost", is_flag=True,
@@ -127,7 +133,7 @@ def macro_equilibrium_cmd(out: Path | None, plot: Path | None, vtk: Path | None,
 @parameter_options(SURFACE, CHAIN_MODEL, REFINE, SOLVER, UNITS["macro"])
 @explain_option
 @output_options
-def macro_chain_cmd(ell_ec_start: float, ell_ec_stop: float, points: int, until_lost: bool,
+def macro_chain_cmd(ell_ec_start: Any, ell_ec_stop: Any, points: int, until_lost: bool,
                     out: Path | None, plot: Path | None, **kw: Any) -> None:
     """Follow the stiffness: equilibria at log-spaced ell_ec, each started from the previous one.
 
@@ -140,13 +146,14 @@ def macro_chain_cmd(ell_ec_start: float, ell_ec_stop: float, points: int, until_
     import softwet.macro as api
     from softwet.plots.macro import plot_macro_chain
 
-    if ell_ec_start == ell_ec_stop:
-        raise UserError("--ell-ec-start and --ell-ec-stop must differ")
     check_outputs(out=out, plot=plot)
-    ratio = ell_ec_stop / ell_ec_start
-    values = [ell_ec_start * ratio ** (k / (points - 1)) for k in range(points - 1)] + [ell_ec_stop]
     with user_errors():
-        opts = macro_setup(kw, CHAIN_MODEL)
+        ranges = {"--ell-ec-start": ell_ec_start, "--ell-ec-stop": ell_ec_stop}
+        opts = macro_setup(kw, CHAIN_MODEL, ranges=ranges)
+    start, stop = ranges["--ell-ec-start"], ranges["--ell-ec-stop"]
+    if start == stop:
+        raise UserError("--ell-ec-start and --ell-ec-stop must differ")
+    values = [start * (stop / start) ** (k / (points - 1)) for k in range(points - 1)] + [stop]
     with user_errors(), tqdm(total=points, desc="macro chain", bar_format=_BAR, file=sys.stderr,
                              leave=False) as bar:
 

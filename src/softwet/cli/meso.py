@@ -24,7 +24,13 @@ from softwet.cli.common import (
     wrote,
 )
 from softwet.cli.options import OptionGroup
-from softwet.cli.units import UNITS, convert_options, explain_option
+from softwet.cli.units import (
+    UNITS,
+    NumberOrQuantity,
+    conversion,
+    convert_options,
+    explain_option,
+)
 from softwet.meso.integrate import StepOptions
 from softwet.meso.mesh import MeshOptions
 from softwet.meso.options import NEWTON, InitialCondition, Kinetics, RunOptions
@@ -42,11 +48,12 @@ STEP = OptionGroup(StepOptions, table="step")
 _BAR = "{desc}: {percentage:3.0f}%|{bar}| {elapsed}{postfix}"
 
 
-def model_setup(kw: dict[str, Any], solver: bool = True, varied: str | None = None
-                ) -> dict[str, Any]:
+def model_setup(kw: dict[str, Any], solver: bool = True, varied: str | None = None,
+                ranges: dict[str, Any] | None = None) -> dict[str, Any]:
     """Pop the model options from ``kw``: the params, mesh [and solver] keywords (inputs with
-    units converted first; ``varied``: the parameter a branch sets)."""
-    convert_options(kw, "meso", SURFACE, MODEL, varied=varied)
+    units converted first; ``varied``: the parameter a branch sets, ``ranges`` its start and
+    stop, converted in place)."""
+    convert_options(kw, "meso", SURFACE, MODEL, varied=varied, ranges=ranges)
     out = {"params": MODEL.collect(kw, surface=SURFACE.collect(kw)), "mesh": MESH.collect(kw)}
     if solver:
         out["solver"] = SOLVER.collect(kw)
@@ -94,8 +101,11 @@ def equilibrium_cmd(out: Path | None, plot: Path | None, as_json: bool, **kw: An
                                            case_sensitive=False), required=True,
               callback=lambda ctx, p, v: v.replace("_", "-") if v else v,
               help="the continuation parameter (softwet.meso.params.CONTINUATION)")
-@click.option("--start", type=float, required=True, help="first value of the parameter")
-@click.option("--stop", type=float, required=True, help="last value of the parameter")
+@click.option("--start", type=NumberOrQuantity(), required=True,
+              help="first value of the parameter: a number, or with units ('5 um'; ell-ec also "
+              "as a Winkler stiffness '1 kPa/um', bond as a density '1260 kg/m^3')")
+@click.option("--stop", type=NumberOrQuantity(), required=True,
+              help="last value of the parameter (as --start)")
 @click.option("--points", type=click.IntRange(min=0), default=0, show_default=True,
               help="at least this many points between start and stop")
 @click.option("--max-step", type=click.FloatRange(min=0, min_open=True), default=None,
@@ -103,7 +113,7 @@ def equilibrium_cmd(out: Path | None, plot: Path | None, as_json: bool, **kw: An
 @parameter_options(SURFACE, MODEL, MESH, SOLVER, UNITS["meso"])
 @explain_option
 @output_options
-def branch_cmd(param: str, start: float, stop: float, points: int, max_step: float | None,
+def branch_cmd(param: str, start: Any, stop: Any, points: int, max_step: float | None,
                out: Path | None, plot: Path | None, **kw: Any) -> None:
     """Follow equilibria in one parameter from START to STOP (pseudo-arclength).
 
@@ -117,6 +127,9 @@ def branch_cmd(param: str, start: float, stop: float, points: int, max_step: flo
 
     name = {k.replace("_", "-").lower(): k for k in CONTINUATION}[param.lower()]
     check_outputs(out=out, plot=plot)
+    with user_errors():
+        ranges = {"--start": start, "--stop": stop}
+        setup = model_setup(kw, varied=name, ranges=ranges)
     with user_errors(), tqdm(total=1000, desc=f"branch in {name}", bar_format=_BAR,
                              file=sys.stderr, leave=False) as bar:
 
@@ -124,8 +137,8 @@ def branch_cmd(param: str, start: float, stop: float, points: int, max_step: flo
             bar.update(max(round(1000 * fraction) - bar.n, 0))
             bar.set_postfix({k: f"{info[k]:.4g}" for k in (name, "theta_L_deg") if k in info})
 
-        ds = branch(param=name, start=start, stop=stop, max_step=max_step, min_points=points,
-                    progress=progress, **model_setup(kw, varied=name))
+        ds = branch(param=name, start=ranges["--start"], stop=ranges["--stop"],
+                    max_step=max_step, min_points=points, progress=progress, **setup)
     with user_errors():
         write_outputs(ds, out, plot, plot_branch)
     theta = ds["theta_L_deg"].values
@@ -194,6 +207,13 @@ def evolve_cmd(out: Path, checkpoint: Path | None, resume: bool, overwrite: bool
         ds = evolve(params=params, kinetics=kinetics, **vars_of(initial), **vars_of(run), out=out,
                     checkpoint=checkpoint, resume=resume, overwrite=overwrite, step=step, mesh=mesh,
                     progress=progress)
+    conv = conversion()
+    if conv is not None:  # inputs with units: NAME_si beside the run's variables, as
+        from softwet.io.netcdf import with_si, write_netcdf  # write_outputs gives the others
+        from softwet.meso.runfile import NC_FORMAT
+
+        ds = with_si(ds, conv.scales(), conv.attrs())
+        write_netcdf(ds, out, format=NC_FORMAT)
     wrote(out)
     last = ds.isel(time=-1)
     a = ds.attrs

@@ -40,13 +40,16 @@ def _given(ctx: click.Context, dest: str) -> bool:
 
 
 def convert_options(kw: dict[str, Any], model: str, *groups: OptionGroup,
-                    varied: str | None = None) -> Conversion | None:
+                    varied: str | None = None, ranges: dict[str, Any] | None = None
+                    ) -> Conversion | None:
     """Pop the physical-only options and --explain-units from ``kw`` and replace every given
     option of ``groups`` that has units by its dimensionless value (softwet.units.convert);
     print the mapping and stop with --explain-units. ``varied``: a parameter the command sets
-    itself (a branch's), which no input may fix. Returns the conversion (None when no input
-    has units; ``kw`` is then unchanged)."""
-    from softwet.units import convert
+    itself (a branch's), which no input may fix; ``ranges``: its start and stop values by option
+    name ({"--start": "1 kPa", ...}), replaced in place by their dimensionless values
+    (softwet.units.convert_value, with the other inputs' scales). Returns the conversion (None
+    when no input has units; ``kw`` is then unchanged)."""
+    from softwet.units import convert, convert_value
 
     ctx = click.get_current_context()
     explain = kw.pop("explain_units", False)
@@ -55,6 +58,11 @@ def convert_options(kw: dict[str, Any], model: str, *groups: OptionGroup,
     given = {name: kw[dest] for name, (g, dest) in dests.items()
              if (name in DIMENSIONS or name in _CONFLICTS) and _given(ctx, dest)}
     geometry = kw.get("geometry", "plane")
+    for opt, raw in (ranges or {}).items():
+        try:
+            ranges[opt] = convert_value(model, geometry, varied, raw, **given, **physical)
+        except ParameterError as err:  # named by the option, with the reason
+            raise ParameterError(opt, raw, err.allowed, err.why) from None
     conv = convert(model, geometry, **given, **physical)
     if not conv.physical:
         if explain:
@@ -87,6 +95,20 @@ def convert_options(kw: dict[str, Any], model: str, *groups: OptionGroup,
         ctx.exit(0)
     ctx.meta[_KEY] = conv
     return conv
+
+
+class NumberOrQuantity(click.ParamType):
+    """A plain number or a quantity with units ('3 kPa'), checked by softwet.units later (when
+    the scales it needs are known)."""
+
+    name = "NUMBER|QUANTITY"
+
+    def convert(self, value: Any, param: Any, ctx: Any) -> Any:
+        from softwet.units import looks_physical
+
+        if isinstance(value, int | float) or looks_physical(value):
+            return value
+        return float(value)
 
 
 def conversion() -> Conversion | None:
