@@ -220,6 +220,14 @@ _WATCH = """el => {
   obs.observe(root, {subtree: true, childList: true, characterData: true, attributes: true});
 }"""
 
+#: counts the stylesheets the server sends after loading: a pane's update that carries them
+#: makes the browser restyle and lay out the whole page (docs/explorer.md, "Response time")
+_SHEETS = """() => {
+  window.__sw_sheets = [];
+  for (const doc of Bokeh.documents)
+    doc.on_change(e => { if (e.attr === 'stylesheets') window.__sw_sheets.push(e.model.type); });
+}"""
+
 #: the sliders in page order (app.ExplorerPage.layout)
 _SLIDERS = ("theta_Y0", "ell_ec", "sv_over_sl", "lam_inf")
 
@@ -289,7 +297,9 @@ def test_the_page_answers_the_softness_slider(server: str, tmp_path: Path,
         browser, page, readout = _open(p, server)
         start = _attrs(readout)
         assert _controls(start) == Controls()
-        # the first move also waits for the server to take the page's start-up messages in
+        page.evaluate(_SHEETS)
+        # the first move after loading, reported on its own: it used to wait for the browser
+        # to restyle the whole page (Panel's stylesheets sent again, docs/explorer.md)
         first, ms_first = _drag(page, readout, "ell_ec", 8)
         times = [("first move", ms_first)]
         shown = [first]
@@ -297,6 +307,7 @@ def test_the_page_answers_the_softness_slider(server: str, tmp_path: Path,
             a, ms = _drag(page, readout, "ell_ec", dx)
             shown.append(a)
             times.append(("cached" if a in shown[:-1] else "new state", ms))
+        sheets = page.evaluate("window.__sw_sheets")
         page.screenshot(path=str(tmp_path / "explorer.png"))
         if os.environ.get("SOFTWET_EXPLORER_SCREENSHOT"):
             page.screenshot(path=os.environ["SOFTWET_EXPLORER_SCREENSHOT"])
@@ -309,6 +320,7 @@ def test_the_page_answers_the_softness_slider(server: str, tmp_path: Path,
             k: v for k, v in start.items() if k not in ("ell-ec", "theta-l")}
     for a in shown[:2]:
         _check_theta(a)
+    assert sheets == [], f"the page's updates sent stylesheets again: {sheets}"
 
 
 @pytest.mark.slow
@@ -317,7 +329,8 @@ def test_the_page_answers_every_slider(server: str, record_property: Any) -> Non
     times = []
     with sync_playwright() as p:
         browser, page, readout = _open(p, server)
-        _drag(page, readout, "ell_ec", 6)  # the server takes the start-up messages in
+        _, ms = _drag(page, readout, "ell_ec", 6)
+        times.append(("first move (softness)", ms))
         for slider, dx in (("theta_Y0", 12), ("sv_over_sl", 20), ("lam_inf", 20),
                            ("ell_ec", 20)):
             before = _attrs(readout)

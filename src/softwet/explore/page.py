@@ -270,8 +270,13 @@ def serve(port: int = 5006, controls: Controls | None = None, show: bool = False
     controls = controls or Controls()
     engine.warm(controls)
     origins = [f"127.0.0.1:{port}", f"localhost:{port}"]
+    # no Location model (the page does not use the URL): when the browser reports its location
+    # after loading, Panel clears the session's cache of stylesheet models, and each HTML
+    # pane's next update then sends its stylesheets again as new models, on which the browser
+    # restyles and lays out the whole page before it shows the first answer (docs/explorer.md,
+    # "Response time")
     server = pn.serve(lambda: app(controls, engine), port=port, address="127.0.0.1",
-                      websocket_origin=origins, show=False, start=False,
+                      websocket_origin=origins, show=False, start=False, location=False,
                       title="softwet explorer", verbose=False)
     server.start()
     if ready is not None:
