@@ -6,6 +6,11 @@ machine's load then falls on all of them); the best wall time of each, its ratio
 number to compare: target < 1.3), the Newton iterations and factorisations, and the time spent
 in the drop-shape solver (macro/drop.py, called at every residual and Jacobian). Prints a
 markdown table for docs/macro.md (Gravity).
+
+``--model meso``: the mesoscopic model's equilibria at ell_ec = 0.1 instead (docs/meso.md,
+Gravity, "Cost"): CPU time (process_time), the minimum of ``--repeats`` interleaved runs after
+one warm-up per geometry (which generates the symbolic energy), the Newton iterations and the
+time of the liquid angle's Young-Laplace fit.
 """
 
 from __future__ import annotations
@@ -83,6 +88,43 @@ def side_by_side(geometry: str, levels: int, repeats: int, bonds=(0.0, 1.0, 10.0
               f"quadrature of the P2 surface, as at Bo > 0): {r0.volume / exact - 1:+.2e}")
 
 
+def meso_side_by_side(geometry: str, repeats: int, bonds=(0.0, 1.0, 10.0)) -> None:
+    from softwet.analysis import sessile
+    from softwet.meso import equilibrium as meso_equilibrium
+
+    fit = sessile.fit_sessile
+    fit_s = [0.0]
+
+    def timed_fit(*args, **kwargs):
+        c = time.process_time()
+        try:
+            return fit(*args, **kwargs)
+        finally:
+            fit_s[0] += time.process_time() - c
+
+    sessile.fit_sessile = timed_fit
+    try:
+        meso_equilibrium(ell_ec=0.1, bond=bonds[0], geometry=geometry)  # the symbolic energy
+        cpu: dict[float, float] = {}
+        fits: dict[float, float] = {}
+        last = {}
+        for _ in range(repeats):
+            for bo in bonds:
+                fit_s[0] = 0.0
+                c = time.process_time()
+                last[bo] = meso_equilibrium(ell_ec=0.1, bond=bo, geometry=geometry)
+                dt = time.process_time() - c
+                if dt < cpu.get(bo, math.inf):
+                    cpu[bo], fits[bo] = dt, fit_s[0]
+    finally:
+        sessile.fit_sessile = fit
+    print(f"\n## meso gravity, {geometry}, ell_ec = 0.1 (CPU, min of {repeats}, alternating)\n")
+    print("| Bo | CPU s | ratio | Newton its | fit s | nodes | theta_L [deg] |\n|" + "---|" * 7)
+    for bo, r in last.items():
+        print(f"| {bo:g} | {cpu[bo]:.3f} | {cpu[bo] / cpu[bonds[0]]:.2f} | "
+              f"{r.stats.iterations} | {fits[bo]:.3f} | {r.nodes} | {r.theta_L_deg:.9f} |")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--levels", type=int, default=13)
@@ -90,11 +132,15 @@ def main() -> None:
     ap.add_argument("--geometry", choices=("plane", "axisymmetric", "both"), default="both")
     ap.add_argument("--bonds", type=float, nargs="+", default=[0.0, 1.0, 10.0],
                     help="Bond numbers (the first is the reference of the ratios)")
+    ap.add_argument("--model", choices=("macro", "meso"), default="macro")
     a = ap.parse_args()
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, load "
           f"{os.getloadavg()[0]:.1f} (shared: compare the ratios, not the seconds)")
     for g in (("plane", "axisymmetric") if a.geometry == "both" else (a.geometry,)):
-        side_by_side(g, a.levels, a.repeats, tuple(a.bonds))
+        if a.model == "meso":
+            meso_side_by_side(g, a.repeats, tuple(a.bonds))
+        else:
+            side_by_side(g, a.levels, a.repeats, tuple(a.bonds))
 
 
 if __name__ == "__main__":

@@ -159,3 +159,18 @@ def test_evolve_with_gravity_conserves_volume_and_energy_decays(geom: str) -> No
 def test_bad_gravity_input(changes: dict, name: str) -> None:
     with pytest.raises(ParameterError, match=name):
         MesoParams(**changes)
+
+
+@pytest.mark.parametrize("geom", GEOMS)
+@pytest.mark.parametrize("bond", [0.1, 1.0, 10.0, 100.0])
+def test_cold_start_estimate_is_the_sessile_drop(geom: str, bond: float) -> None:
+    """The cold start's contact radius and pressure under gravity (gravity_cap, a fixed-step
+    integration) are those of the oracle at the drop's volume and Young's angle."""
+    from softwet.meso.initial import gravity_cap
+
+    p = MesoParams(bond=bond, geometry=geom)
+    r, P = gravity_cap(p)
+    drop = sessile_drop(p.theta_Y_inf_deg, bond, geom, volume=p.volume_value)
+    tol = 1e-5 if bond <= 10 else 1e-2  # a puddle's flat apex: still well inside a remesh
+    assert r == pytest.approx(drop.half_width, rel=tol)
+    assert P == pytest.approx(drop.pressure + bond * drop.apex_height, rel=tol)

@@ -92,3 +92,20 @@ def test_volume_and_half_width_are_inverse(geom: str) -> None:
 def test_bad_input(kwargs: dict, name: str) -> None:
     with pytest.raises(ParameterError, match=name):
         sessile_drop(**kwargs)
+
+
+@pytest.mark.parametrize("geom", ["plane", "axisymmetric"])
+def test_fit_start_does_not_change_the_fit(geom: str) -> None:
+    """fit_sessile's ``start`` (the apex curvature from the drop's pressure) only shortens the
+    Gauss-Newton iteration: the fitted angle is the one from the circle's curvature."""
+    from softwet.analysis.sessile import fit_sessile
+
+    drop = sessile_drop(30.0, 10.0, geom, half_width=1.0, points=401)
+    core = drop.x < 0.7
+    x = np.concatenate([-drop.x[core][::-1], drop.x[core]])
+    y = np.concatenate([drop.z[core][::-1], drop.z[core]])
+    y_star = 0.01 * drop.apex_height
+    fits = [fit_sessile(x, y, 10.0, geom, 0.0, y_star, 1.5 * drop.apex_curvature, start)
+            for start in (None, 1.01 * drop.apex_curvature)]
+    assert fits[1]["apex_curvature"] == pytest.approx(drop.apex_curvature, rel=1e-7)
+    assert fits[1]["theta_L_deg"] == pytest.approx(fits[0]["theta_L_deg"], abs=1e-7)

@@ -39,10 +39,12 @@ def _tip(x: np.ndarray, xi: np.ndarray, i: int) -> tuple[float, float]:
 
 def liquid_angle(x: np.ndarray, h: np.ndarray, xi: np.ndarray, h_a: float,
                  long_wave: bool = False, core: float = 0.7, bond: float = 0.0,
-                 geometry: str = "plane") -> dict[str, float]:
+                 geometry: str = "plane", pressure: float | None = None) -> dict[str, float]:
     """Liquid angle and contact-line geometry of a single drop on the full domain. Under
     gravity (``bond`` > 0, full curvature) the arc is the Young-Laplace profile fitted to the
-    core instead of the circle (softwet.analysis.sessile.fit_sessile; docs/meso.md, Gravity)."""
+    core instead of the circle (softwet.analysis.sessile.fit_sessile; docs/meso.md, Gravity).
+    ``pressure``, the drop's P / gamma_LV at the level z = 0 (the mesoscopic model's), gives
+    the fit its first guess of the apex curvature."""
     y = h + xi
     wet = h > 10 * h_a
     if wet.sum() < 5:
@@ -78,7 +80,14 @@ def liquid_angle(x: np.ndarray, h: np.ndarray, xi: np.ndarray, h_a: float,
         if bond > 0:  # the drop is no circle: the same crossing on its Young-Laplace profile
             from softwet.analysis.sessile import fit_sessile
 
-            fit = fit_sessile(x[core_mask], y[core_mask], bond, geometry, xc, y_star, 1 / R)
+            start = None
+            if pressure is not None:  # the apex: kappa = P - Bo y (eq:varimeso-h with gravity)
+                from softwet.physics import geometry as _geometry
+
+                c = 1 if _geometry(geometry).mirrored else 2  # c b: the apex's curvature
+                start = (pressure - bond * float(np.max(y[core_mask]))) / c
+            fit = fit_sessile(x[core_mask], y[core_mask], bond, geometry, xc, y_star, 1 / R,
+                              start)
             theta, xs_l, xs_r = fit["theta_L_deg"], xc - fit["r"], xc + fit["r"]
     slopes = np.diff(y) / np.diff(x)
     out.update(theta_L_deg=theta, r=(xs_r - xs_l) / 2, x_center=xc, x_cl_left=xs_l,

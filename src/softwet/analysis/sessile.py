@@ -210,7 +210,8 @@ def sessile_drop(theta_deg: float, bond: float, geometry: str | Geometry = "plan
 
 
 def fit_sessile(x: np.ndarray, y: np.ndarray, bond: float, geometry: str | Geometry,
-                x_center: float, y_star: float, curvature: float) -> dict[str, float]:
+                x_center: float, y_star: float, curvature: float,
+                start: float | None = None) -> dict[str, float]:
     """The liquid angle of a drop under gravity: the Young-Laplace profile (Bond number
     ``bond``) fitted to the free surface y(x) of the drop's core, crossed with the level
     ``y_star`` (the film surface above the ridge tip, as the circle of
@@ -219,7 +220,9 @@ def fit_sessile(x: np.ndarray, y: np.ndarray, bond: float, geometry: str | Geome
     The profile is symmetric about ``x_center``; its apex curvature b is fitted in log b by
     least squares (Gauss-Newton from ``curvature``, the fitted circle's 1 / R, with the
     profile's sensitivity to log b; a bounded scalar search where that fails), the apex height
-    eliminated in closed form (the mean offset). Returns theta_L_deg (the profile's angle at the
+    eliminated in closed form (the mean offset). ``start`` (default ``curvature``) is a better
+    first guess of b for the Gauss-Newton iteration, e.g. from the drop's pressure; the scalar
+    search's bounds stay those of ``curvature``. Returns theta_L_deg (the profile's angle at the
     crossing), r (the crossing's distance from the centre), the apex height y_apex and the
     apex curvature b. Raises ValueError if the profile does not reach y_star.
     """
@@ -273,11 +276,12 @@ def fit_sessile(x: np.ndarray, y: np.ndarray, bond: float, geometry: str | Geome
         d = ys + got[0]
         return float(np.sum((d - d.mean()) ** 2))
 
-    # Gauss-Newton in log b from the circle's curvature (the residual is ys + zeta - mean,
+    # Gauss-Newton in log b from start or the circle's curvature (the residual ys + zeta - mean,
     # its Jacobian the centred sensitivity); a flat apex (b -> 0, where the core no longer
     # depends on b) or a failure falls back to a bounded scalar search
     b0 = math.log(curvature)
-    t, b = b0, None
+    t, b = (b0 if start is None or not start > 0 else math.log(start)), None
+    y_apex = None
     for _ in range(FIT_ITER):
         got = depth_at(math.exp(t), sensitivity=True)
         if got is None:
@@ -291,6 +295,9 @@ def fit_sessile(x: np.ndarray, y: np.ndarray, bond: float, geometry: str | Geome
         t += max(-2.0, min(2.0, step))
         if abs(step) < 1e-9:
             b = math.exp(t)
+            # the apex height at the last profile, moved by the step to first order (an error
+            # of O(step^2)): no further shooting
+            y_apex = float(np.mean(ys + got[0]) + step * np.mean(got[1]))
             break
         if t < b0 - FIT_DECADES:
             break
@@ -298,7 +305,8 @@ def fit_sessile(x: np.ndarray, y: np.ndarray, bond: float, geometry: str | Geome
         res = minimize_scalar(misfit, bounds=(b0 - FIT_DECADES, b0 + 1.0), method="bounded",
                               options={"xatol": 1e-6})
         b = math.exp(res.x)
-    y_apex = float(np.mean(ys + depth_at(b)[0]))
+    if y_apex is None:
+        y_apex = float(np.mean(ys + depth_at(b)[0]))
     sol = shoot(b, bond, geom, depth=y_apex - y_star)
     if sol.y[1, -1] < (y_apex - y_star) * (1 - 1e-9):
         raise ValueError("the fitted Young-Laplace profile does not reach the ridge tip height")

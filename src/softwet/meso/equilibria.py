@@ -20,7 +20,7 @@ import xarray as xr
 from softwet.analysis.contact_angle import liquid_angle
 from softwet.errors import ConvergenceError, InadmissibleError
 from softwet.meso.energy import NFIELD, area_stretch_of, lam_of
-from softwet.meso.initial import domain_length
+from softwet.meso.initial import domain_length, gravity_cap
 from softwet.meso.mesh import MeshOptions, curvature_spacing, graded_mesh, zone_slope
 from softwet.meso.options import NEWTON
 from softwet.meso.params import MesoParams
@@ -172,17 +172,44 @@ def adapt(state: State, mesh: MeshOptions, solver: NewtonOptions, max_remesh: in
 
 def cold_start(params: MesoParams, mesh: MeshOptions, solver: NewtonOptions) -> State:
     """Newton from a cap at Young's angle, on a mesh graded for the front's slope there (for a
-    graded mesh: for the cap itself)."""
+    graded mesh: for the cap itself).
+
+    Under gravity (full curvature), when the rigid-substrate sessile drop of the same volume
+    (softwet.meso.initial.gravity_cap) is wider than the mesh's dilation tolerance allows (by
+    39 % at Bo = 10 in the plane: a remesh and more iterations), the contact line is put where
+    it has it, with the circular cap of the drop's volume on that base and its pressure as the
+    start."""
     slope = math.tan(math.radians(params.theta_Y_inf_deg))
-    r = initial_radius(params)
-    problem = make_problem(params, r, mesh, slope if slope > 1 else 0.0)
-    z = problem.cap_state()
+    r, P, theta = initial_radius(params), None, None
+    if params.bond > 0 and not params.long_wave:
+        r_g, P_g = gravity_cap(params)
+        if r_g > (1 + mesh.max_dilation) * r:  # else the cap's mesh holds the drop: kept
+            r, P, theta = r_g, P_g, math.degrees(cap_angle(params, r_g))
+    problem = make_problem(params, r, mesh, slope if slope > 1 else 0.0, pressure=P)
+    z = _start(problem, theta, P)
     s = front_slope(problem, z, mesh)
     if mesh.graded and s > 1:
-        problem = make_problem(params, r, mesh, s, profile_of(problem, z))
-        z = problem.cap_state()
+        problem = make_problem(params, r, mesh, s, profile_of(problem, z), P)
+        z = _start(problem, theta, P)
     z, st = solve(problem, z, solver)
     return adapt(State(problem, z, st), mesh, solver)
+
+
+def cap_angle(params: MesoParams, r: float) -> float:
+    """The angle (rad) of the circular cap of the drop's volume on the half-width r."""
+    from scipy.optimize import brentq
+
+    geom, V = params.geom, params.volume_value
+    return brentq(lambda t: geom.cap_volume(r, t) - V, 1e-6, math.pi / 2, xtol=1e-12)
+
+
+def _start(problem: MesoProblem, theta_deg: float | None, pressure: float | None) -> np.ndarray:
+    """The cold start's state: the rigid drop at theta_deg (default Young's angle), and the
+    given pressure instead of its circle's."""
+    z = problem.cap_state(theta_deg)
+    if pressure is not None:
+        z[problem.N] = pressure
+    return z
 
 
 def initial_state(params: MesoParams, mesh: MeshOptions, solver: NewtonOptions) -> State:
@@ -392,7 +419,8 @@ def result_from_state(state: State, mesh: MeshOptions) -> MesoEquilibrium:
     parts = {k: m * v for k, v in E.parts(y, pr.par).items()}
     e_flat = m * E.value(flat.ravel(), pr.par)
     try:
-        angle = liquid_angle(x, h, xi, p.h_a, p.long_wave, bond=p.bond, geometry=p.geometry)
+        angle = liquid_angle(x, h, xi, p.h_a, p.long_wave, bond=p.bond, geometry=p.geometry,
+                             pressure=float(z[pr.N]) / p.surface.gamma_LV)
     except (ValueError, np.linalg.LinAlgError) as err:
         raise InadmissibleError(f"no drop in the equilibrium at ell_ec = {p.ell_ec:.4g}: {err} "
                                 "(h_a too large for the drop, or the liquid spread into a film)",

@@ -85,6 +85,80 @@ def cap(params: MesoParams, initial_angle: float | None = None, mesh: MeshOption
     return x, profile(r), np.zeros_like(x), du * x, period
 
 
+#: steps of the Young-Laplace estimate of a heavy drop's cold start (gravity_cap)
+GRAVITY_STEPS = 40
+
+
+def _sessile_end(b: float, bond: float, c: int, theta: float) -> tuple[float, float, float]:
+    """Half-width r, apex height H and volume V of the rigid-substrate sessile drop of apex
+    curvature b (gamma_LV = 1): the Young-Laplace equation of softwet.analysis.sessile with the
+    tangent angle phi as the variable, dx/dphi = cos(phi) / K, dzeta/dphi = sin(phi) / K,
+    K = c b + Bo zeta - (c - 1) sin(phi) / x (b on the axis), by classical RK4 in
+    w = asinh(phi / phi0), phi0 = b / sqrt(Bo): x(phi) turns from phi / b to a logarithm at
+    phi ~ phi0 (a puddle's flat apex), smooth in w. An estimate (to ~1e-4 in r)."""
+    phi0 = b / math.sqrt(bond)
+    n = GRAVITY_STEPS
+    dw = math.asinh(theta / phi0) / n
+
+    def rates(w: float, x: float, zeta: float) -> tuple[float, float, float]:
+        phi = phi0 * math.sinh(w)
+        k = c * b + bond * zeta
+        if c == 2:
+            k = k - math.sin(phi) / x if x > 0 else b
+        g = phi0 * math.cosh(w) / k  # dphi/dw / K
+        dx = math.cos(phi) * g
+        return dx, math.sin(phi) * g, (2 * math.pi * x if c == 2 else 1.0) * zeta * dx
+
+    x = zeta = q = 0.0
+    for i in range(n):
+        w = i * dw
+        a1 = rates(w, x, zeta)
+        a2 = rates(w + dw / 2, x + dw / 2 * a1[0], zeta + dw / 2 * a1[1])
+        a3 = rates(w + dw / 2, x + dw / 2 * a2[0], zeta + dw / 2 * a2[1])
+        a4 = rates(w + dw, x + dw * a3[0], zeta + dw * a3[1])
+        x += dw / 6 * (a1[0] + 2 * a2[0] + 2 * a3[0] + a4[0])
+        zeta += dw / 6 * (a1[1] + 2 * a2[1] + 2 * a3[1] + a4[1])
+        q += dw / 6 * (a1[2] + 2 * a2[2] + 2 * a3[2] + a4[2])
+    # q = int zeta dx (around an axis int zeta 2 pi x dx): zeta is the depth below the apex
+    volume = 2 * (x * zeta - q) if c == 1 else math.pi * x**2 * zeta - q
+    return x, zeta, volume
+
+
+def gravity_cap(params: MesoParams) -> tuple[float, float]:
+    """Half-width r and pressure P of the rigid-substrate sessile drop of the drop's volume at
+    Young's angle theta_Y(lam_inf) under gravity (``params.bond`` > 0, full curvature): where
+    the cold start of softwet.meso.equilibria puts its contact line. P is the model's
+    pressure at the level of the undeformed surface, gamma_LV kappa_apex + rho g H
+    (eq:varimeso-h with the hydrostatic term rho g (h + xi), docs/meso.md "Gravity").
+
+    A cheap estimate of softwet.analysis.sessile_drop (whose root finding costs as much as the
+    extra Newton iterations it saves): ``_sessile_end`` and a root in log b to 1e-8."""
+    from scipy.optimize import brentq
+
+    geom, bond = params.geom, params.bond
+    c = 1 if geom.mirrored else 2
+    theta = math.radians(params.theta_Y_inf_deg)
+    gLV = params.surface.gamma_LV
+    V = params.volume_value
+    # in units gamma_LV = 1 the Bond number is rho g / gamma_LV (docs/meso.md, "Gravity")
+    r0 = geom.cap_half_width(V, theta)
+
+    def g(logb: float) -> float:
+        return math.log(_sessile_end(math.exp(logb), bond, c, theta)[2] / V)
+
+    # the circle's apex curvature sin(theta) / r0 is the largest: gravity flattens the apex
+    hi = math.log(math.sin(theta) / r0)
+    lo = hi
+    g_lo = g(lo)
+    while g_lo < 0:
+        hi, lo = lo, lo - 2.0
+        g_lo = g(lo)
+    logb = lo if g_lo == 0 else brentq(g, lo, hi, xtol=1e-8)
+    b = math.exp(logb)
+    r, H, _ = _sessile_end(b, bond, c, theta)
+    return r, gLV * (c * b + bond * H)
+
+
 def d2f_dh2(params: MesoParams, h: float) -> float:
     """d2f/dh2 of the wetting potential at the prestretch (negative: spinodal; for eq:fhlambda
     at h > 2^(1/3) h_a), from its one symbolic expression (softwet.physics.wetting)."""
