@@ -35,7 +35,7 @@ depends on it (the hoop stretch); its end positions (x_a, x_b) enter as data.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, cached_property
 from typing import Any
 
 import numpy as np
@@ -185,11 +185,13 @@ class MesoEnergy:
     def n(self) -> int:
         return self.x.size
 
-    @property
+    # cached: a residual and its Jacobian use them several times on the same nodes (the
+    # instance is frozen, and the problem makes a new one for every dilation of the mesh)
+    @cached_property
     def dx(self) -> np.ndarray:
         return np.diff(self.x)
 
-    @property
+    @cached_property
     def weights(self) -> np.ndarray:
         """Lumped quadrature weights: sum(w * h) is the discrete liquid volume."""
         return self.geometry.nodal_weights(self.x)
