@@ -38,6 +38,14 @@ FAR_ASPECT = 32.0
 #: (1e-4 R on 8R needs 10048 and converges); beyond it the depth is refused instead of
 #: building a mesh that cannot be solved in reasonable time
 MAX_START_ELEMENTS = 12000
+#: around an axis the paper's squares are kept within this distance of the axis and of the
+#: surface (in R), and coarsen beyond it by GROWTH per element up to FAR_FIELD_SIZE times their
+#: side: the cylinder r in [0, 8R] is twice as wide as the plane half domain, and its far field
+#: deforms less (a surface load's displacement decays as 1/r around an axis, as log r in the
+#: plane). Measured: theta_L and the ridge height unchanged to 1e-7 deg and 3e-10 R at 13
+#: levels, 40 % of the start dofs (docs/macro.md, Axisymmetric drops)
+AXISYMMETRIC_FAR_FIELD = 3.0
+FAR_FIELD_SIZE = 3.0
 
 
 def uniform_nodes(R: float, half_width: float, h: float) -> np.ndarray:
@@ -77,6 +85,19 @@ def graded_sizes(length: float, h_cl: float, h_far: float, growth: float = GROWT
     return np.array(geo + [far] * n)
 
 
+def coarsened(nodes: np.ndarray, keep: float, h: float) -> np.ndarray:
+    """Increasing ``nodes`` from 0: those up to ``keep`` as they are, beyond it elements from
+    h growing by GROWTH to FAR_FIELD_SIZE h (graded_sizes), up to the last node exactly."""
+    end = float(nodes[-1])
+    inner = nodes[nodes <= keep * (1 + 1e-12)]
+    start = float(inner[-1])
+    if end - start <= FAR_FIELD_SIZE * h:
+        return nodes
+    outer = start + np.cumsum(graded_sizes(end - start, h, FAR_FIELD_SIZE * h))
+    outer[-1] = end
+    return np.concatenate([inner, outer])
+
+
 def graded_nodes(R: float, half_width: float, h_cl: float, h_far: float) -> np.ndarray:
     """Nodes 0..half_width with R a node, h_cl at R growing towards both ends (graded_sizes)."""
     inner = R - np.concatenate([[0.0], np.cumsum(graded_sizes(R, h_cl, h_far))])
@@ -111,26 +132,34 @@ def _plan(width: float, depth: float, nx: int, layer_elements: int,
 
 
 def start_grid(extent: float, width: float, depth: float, nx: int, layer_elements: int,
-               aspect: float, R: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+               aspect: float, R: float = 1.0, far_field: float | None = None
+               ) -> tuple[np.ndarray, np.ndarray]:
     """x nodes on [0, extent / 2] and y nodes on [-depth, 0] of the start mesh.
 
     ``extent`` is the full extent of the mesh (the plane's width, twice the radius around an
     axis), ``width`` the substrate parameter whose nx elements set h = width / nx.
+    ``far_field``: the paper's squares are coarsened beyond this distance from the axis and
+    the surface (``coarsened``; around an axis AXISYMMETRIC_FAR_FIELD).
     """
     uniform, h_cl, h_far, ny = _plan(width, depth, nx, layer_elements, aspect)
-    if uniform:
-        xr = uniform_nodes(R, extent / 2, h_cl)
-    else:
-        xr = graded_nodes(R, extent / 2, h_cl, h_far)
-    return xr, np.linspace(-depth, 0.0, ny + 1)
+    ys = np.linspace(-depth, 0.0, ny + 1)
+    if not uniform:
+        return graded_nodes(R, extent / 2, h_cl, h_far), ys
+    xr = uniform_nodes(R, extent / 2, h_cl)
+    if far_field is not None:
+        xr = coarsened(xr, far_field, h_cl)
+        ys = -coarsened(-ys[::-1], far_field, h_cl)[::-1]
+    return xr, ys
 
 
 def start_elements(extent: float, width: float, depth: float, nx: int, layer_elements: int,
-                   aspect: float, full_domain: bool, R: float = 1.0) -> int:
-    """Number of triangles of the start mesh (counted, not built)."""
+                   aspect: float, full_domain: bool, R: float = 1.0,
+                   far_field: float | None = None) -> int:
+    """Number of triangles of the start mesh (counted; a uniform grid, small, is built)."""
     uniform, h_cl, h_far, ny = _plan(width, depth, nx, layer_elements, aspect)
     if uniform:
-        columns = max(1, round(R / h_cl)) + max(1, round((extent / 2 - R) / h_cl))
+        xr, ys = start_grid(extent, width, depth, nx, layer_elements, aspect, R, far_field)
+        columns, ny = len(xr) - 1, len(ys) - 1
     else:
         columns = sum(len(g) + n for g, n, _ in (_graded_parts(length, h_cl, h_far, GROWTH)
                                                  for length in (R, extent / 2 - R)))

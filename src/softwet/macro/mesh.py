@@ -28,10 +28,12 @@ def structured_mesh(width: float, depth: float, nx: int, full_domain: bool, R: f
 
 
 def layer_mesh(extent: float, width: float, depth: float, nx: int, full_domain: bool,
-               layer_elements: int, aspect: float, R: float = 1.0) -> ng.Mesh:
+               layer_elements: int, aspect: float, R: float = 1.0,
+               far_field: float | None = None) -> ng.Mesh:
     """The start mesh of grid.start_grid: the paper's squares where they resolve the layer
-    and the drop (identical to ``structured_mesh``), else the grid graded in x."""
-    xr, ys = start_grid(extent, width, depth, nx, layer_elements, aspect, R)
+    and the drop (identical to ``structured_mesh`` without ``far_field``), else the grid graded
+    in x."""
+    xr, ys = start_grid(extent, width, depth, nx, layer_elements, aspect, R, far_field)
     return tensor_mesh(xr, ys, full_domain, R)
 
 

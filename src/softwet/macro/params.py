@@ -173,7 +173,8 @@ class RefineOptions:
                                  f"an integer >= levels = {self.levels}")
 
     def check_resolution(self, width: float, depth: float | None = None,
-                         extent: float | None = None, full_domain: bool = False) -> None:
+                         extent: float | None = None, full_domain: bool = False,
+                         far_field: float | None = None) -> None:
         """Refuse a level count that cannot reach ``min_element`` from the start mesh's
         contact-line elements, a layer too thin for a start mesh of at most
         grid.MAX_START_ELEMENTS triangles, and ``grade`` on a thin or wide substrate (its start
@@ -191,7 +192,7 @@ class RefineOptions:
                                      "graded in x already (thin layer or wider than "
                                      f"{grid.REFERENCE_WIDTH:g} R)")
             n = grid.start_elements(extent, width, depth, self.nx, self.layer_elements,
-                                    self.aspect, full_domain)
+                                    self.aspect, full_domain, far_field=far_field)
             if n > grid.MAX_START_ELEMENTS:
                 d_min = grid.min_depth(extent, width, self.nx, self.layer_elements, self.aspect,
                                        full_domain)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import ngsolve as ng
 import numpy as np
 
+from softwet.macro.grid import AXISYMMETRIC_FAR_FIELD
 from softwet.macro.mesh import element_vertices, layer_mesh, structured_mesh, vertices
 from softwet.macro.model import MacroModel
 from softwet.macro.params import MacroParams, RefineOptions
@@ -114,16 +115,18 @@ def grade_towards_contact_lines(mesh: ng.Mesh, grade: float, h_cl: float, full_d
 
 
 def start_mesh(params: MacroParams, ro: RefineOptions) -> ng.Mesh:
-    """The level-0 mesh: the paper's uniform squares (optionally graded towards the contact lines,
-    ``ro.grade``), or, for a thin layer or a substrate wider than 8R, the tensor grid graded in
-    x of ``grid.start_grid``. Checks first (RefineOptions.check_resolution)."""
+    """The level-0 mesh: the paper's uniform squares (around an axis coarsened in the far field,
+    grid.AXISYMMETRIC_FAR_FIELD; optionally graded towards the contact lines, ``ro.grade``), or,
+    for a thin layer or a substrate wider than 8R, the tensor grid graded in x of
+    ``grid.start_grid``. Checks first (RefineOptions.check_resolution)."""
     # the plane's full width, or twice the radius around an axis, at the same element size
     extent = 2 * params.geom.substrate_extent(params.width)
-    ro.check_resolution(params.width, params.depth, extent, params.full_domain)
+    far = AXISYMMETRIC_FAR_FIELD if params.geometry == "axisymmetric" else None
+    ro.check_resolution(params.width, params.depth, extent, params.full_domain, far)
     if ro.grade > 0:
         mesh = structured_mesh(extent, params.depth, round(ro.nx_far * extent / params.width),
                                params.full_domain)
         grade_towards_contact_lines(mesh, ro.grade, params.width / ro.nx, params.full_domain)
         return mesh
     return layer_mesh(extent, params.width, params.depth, ro.nx, params.full_domain,
-                      ro.layer_elements, ro.aspect)
+                      ro.layer_elements, ro.aspect, far_field=far)
