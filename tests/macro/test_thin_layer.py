@@ -10,7 +10,14 @@ import pytest
 
 from softwet.errors import ParameterError
 from softwet.macro import MacroParams, RefineOptions, equilibrium
-from softwet.macro.grid import GROWTH, MAX_START_ELEMENTS, start_elements, start_grid
+from softwet.macro.grid import (
+    AXISYMMETRIC_FAR_FIELD,
+    FAR_FIELD_SIZE,
+    GROWTH,
+    MAX_START_ELEMENTS,
+    start_elements,
+    start_grid,
+)
 from softwet.macro.linear import LinearCylinder, LinearLayer
 from softwet.macro.mesh import contact_neighbours, layer_mesh, structured_mesh, vertices
 
@@ -26,13 +33,32 @@ def _layer_grid(depth: float, width: float = 8.0):
 @pytest.mark.parametrize("extent, width, full", [(8.0, 8.0, False), (8.0, 8.0, True),
                                                  (16.0, 8.0, False)])
 def test_the_papers_start_mesh_is_kept_node_for_node(extent, width, full):
-    """At the default 8R x 8R (plane half and full domain, and the cylinder of radius 8R) the
-    start mesh is the paper's 48 x 48 squares, identical to structured_mesh: the existing
-    results stay bit for bit."""
+    """At the default 8R x 8R (plane half and full domain, and the cylinder of radius 8R
+    without its far-field coarsening) the start mesh is the paper's 48 x 48 squares, identical
+    to structured_mesh: the existing results stay bit for bit."""
     new = layer_mesh(extent, width, 8.0, RO.nx, full, RO.layer_elements, RO.aspect)
     old = structured_mesh(extent, 8.0, round(RO.nx * extent / width), full)
     assert new.ne == old.ne == 2 * round(24 * extent / 8) * 48 * (2 if full else 1)
     assert np.array_equal(vertices(new), vertices(old))
+
+
+def test_the_axisymmetric_far_field_is_coarsened_and_the_drop_keeps_the_papers_squares():
+    """Around an axis (extent 16R: the cylinder of radius 8R) the squares of side 8R/48 within
+    AXISYMMETRIC_FAR_FIELD of the axis and the surface, then elements growing by GROWTH up to
+    FAR_FIELD_SIZE times them, the ends exact; the counted elements are the built ones."""
+    far, h = AXISYMMETRIC_FAR_FIELD, 8.0 / RO.nx
+    xr, ys = start_grid(16.0, 8.0, 8.0, RO.nx, RO.layer_elements, RO.aspect, far_field=far)
+    for nodes in (xr, -ys[::-1]):             # from the axis outwards, from the surface down
+        d = np.diff(nodes)
+        near = nodes[1:] <= far * (1 + 1e-12)
+        assert np.allclose(d[near], h) and nodes[0] == 0.0 and nodes[-1] == 8.0
+        assert np.all(d[1:] / d[:-1] < GROWTH * 1.15) and d.max() <= FAR_FIELD_SIZE * h * 1.34
+        assert d[~near].max() > 2 * h          # coarsened
+    mesh = layer_mesh(16.0, 8.0, 8.0, RO.nx, False, RO.layer_elements, RO.aspect,
+                      far_field=far)
+    n = start_elements(16.0, 8.0, 8.0, RO.nx, RO.layer_elements, RO.aspect, False,
+                       far_field=far)
+    assert mesh.ne == n < 2 * 48 * 48 / 2  # under half of the paper's squares on the cylinder
 
 
 @pytest.mark.parametrize("width", [8.0, 64.0])

@@ -15,6 +15,8 @@ mirrors them), y nodes on [-H, 0], every rectangle cut into two triangles (``mes
   incompressible layer deforms only within a few H of the contact line (its compliance
   H^3 k^2 / (3G) vanishes for long waves, macro/linear.py), so the far field can be coarse;
   the refinement (``refine.py``) resolves the rest.
+* Around an axis the paper's squares are kept near the axis and the surface only and coarsen
+  in the far field (``coarsened``, AXISYMMETRIC_FAR_FIELD).
 """
 
 from __future__ import annotations
