@@ -89,7 +89,6 @@ class MacroSolver:
         self.coarse = False                     # solving a level that is not the last
         self.limited: MacroEquilibrium | None = None  # run_levels stopped early (constant gamma)
         self.converged: list[tuple[float, np.ndarray]] = []  # (log ell_ec, state) on this mesh
-        self._jacobian: list = []   # the last factorisation of a Newton solve (solver.newton)
 
     # -- solving -------------------------------------------------------------------------------
     def _newton(self, ell_ec: float, max_jacobians: int | None = None) -> NewtonStats:
@@ -101,8 +100,7 @@ class MacroSolver:
         # there (1 in the plane, 2 pi R around an axis): scaled so, the tolerance means the same
         opts = replace(opts, tol=opts.tol * self.params.geom.measure(1.0))
         self._predict(math.log(ell_ec))
-        st = newton(self.model, self.gf, opts, f" at ell_ec = {ell_ec:.4g}", max_jacobians,
-                    self._jacobian)
+        st = newton(self.model, self.gf, opts, f" at ell_ec = {ell_ec:.4g}", max_jacobians)
         self.model.update_load(self.gf.vec.FV().NumPy())  # gravity: at the state newton kept
         self.newton_stats.append(st)
         self.ell_ec = ell_ec
@@ -110,38 +108,16 @@ class MacroSolver:
         return st
 
     def _predict(self, t: float) -> None:
-        """Tangent predictor in log ell_ec from the last converged state on this mesh (the
-        current state), or without its factorisation the secant from the last two.
-        Without a predictor the direct attempts of a half-decade chain step failed and fell back
-        on a continuation (docs/benchmarks.md)."""
+        """Secant predictor in log ell_ec from the last two converged states on this mesh (the
+        current state is the last one). Without it the direct attempts of a half-decade chain
+        step failed and fell back on a continuation (docs/benchmarks.md)."""
         x = self.gf.vec.FV().NumPy()
-        if not self.converged:
+        if len(self.converged) < 2:
             return
-        t1, x1 = self.converged[-1]
-        if t == t1 or x1.size != x.size or not np.array_equal(x, x1):
+        (t0, x0), (t1, x1) = self.converged
+        if t0 == t1 or t == t1 or x1.size != x.size or not np.array_equal(x, x1):
             return
-        if self._jacobian and self._jacobian[0].n == x.size:
-            x[:] = x1 + (t - t1) * self._tangent(t1)
-        elif len(self.converged) == 2 and self.converged[0][0] != t1:
-            t0, x0 = self.converged[0]
-            x[:] = x1 + (x1 - x0) * ((t - t1) / (t1 - t0))
-
-    def _tangent(self, t: float) -> np.ndarray:
-        """dz/dt = -J^-1 dR/dt at the converged state (t = log ell_ec), J the last
-        factorisation of its Newton solve. R depends on t through G = gamma_LV e^-t only, and
-        affinely (eq:Echi: G/2 (I_1 - 3); a compressible substrate's (p - G)^2 / G nearly so),
-        so dR/dt = -G dR/dG is a difference in G."""
-        G, G_now = self.params.surface.gamma_LV * math.exp(-t), self.model.G.Get()
-        form, vec = self.model.form, self.gf.vec
-        mask = np.array(list(self.model.fes.FreeDofs()), dtype=bool)
-        res = vec.CreateVector()
-        r = []
-        for g in (G, 2 * G):
-            self.model.G.Set(g)
-            form.Apply(vec, res)
-            r.append(np.where(mask, res.FV().NumPy(), 0.0))
-        self.model.G.Set(G_now)   # the stiffness the caller solves at
-        return self._jacobian[0].solve(r[1] - r[0])     # -J^-1 (-G (r(2G) - r(G)) / G)
+        x[:] = x1 + (x1 - x0) * ((t - t1) / (t1 - t0))
 
     def _continue(self, set_value: Callable[[float], None], t0: float, t1: float,
                   what: str) -> int:
