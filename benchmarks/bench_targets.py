@@ -64,7 +64,11 @@ def _subprocess(args: list[str], src: str, timeout: float) -> tuple[dict | None,
     except subprocess.CalledProcessError as err:
         raise RuntimeError(f"{args[:3]} with {src} failed:\n{err.stderr[-3000:]}") from None
     lines = res.stdout.strip().splitlines()
-    return (json.loads(lines[-1]) if lines else {}), time.perf_counter() - t
+    try:  # the snippets end with one JSON line; a command (reproduce) prints its own output
+        out = json.loads(lines[-1]) if lines else {}
+    except json.JSONDecodeError:
+        out = {}
+    return out, time.perf_counter() - t
 
 
 def snippet(name: str, src: str, timeout: float) -> str:
