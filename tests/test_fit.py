@@ -321,6 +321,121 @@ def test_neo_hookean_fit_recovers_gamma_SV1() -> None:
     assert se_young < res.stderr[0] < 3 * se_young
 
 
+def test_neo_hookean_evaluations_on_the_sweep_engine(tmp_path: Path) -> None:
+    """The neo-Hookean forward model runs its equilibria as sweep cases named by their
+    parameters (softwet.sweep.Evaluator): a Jacobian column is the difference of the model's
+    own equilibria (solved here directly, the same numbers to round-off), an evaluation asked
+    for again is read back, not solved, and a new forward model on the same sweep_dir (a fit
+    run again after it died) solves nothing and gives the same numbers bit for bit."""
+    from softwet.fit import forward_model
+    from softwet.fit.forward import FD_STEP, MACRO_STEP
+    from softwet.macro import RefineOptions, equilibrium
+
+    known = {"theta_Y0": 45.0, "ell_ec": 0.1, "gamma_SL1": 0.3}
+    data = AngleData(np.array([1.5]), np.array([40.0]), np.array([0.1]))
+    unk = {"gamma_SV1": (0.2, 1.0)}
+    fwd = forward_model(data, unk, model="macro", known=known, levels=1, sweep_dir=tmp_path)
+    h = 1e-4
+    J = fwd.jacobian([0.6], [h])
+    assert (fwd.evaluations, fwd.evaluator.computed, fwd.evaluator.reused) == (2, 2, 0)
+    opts = RefineOptions(levels=1, ell_resolution=0)
+    theta = [equilibrium(lam_inf=1.5, gamma_SV1=g, refine_opts=opts, **known).theta_L_deg
+             for g in (0.6, 0.6 + h * MACRO_STEP / FD_STEP)]
+    assert J[0, 0] == pytest.approx((theta[1] - theta[0]) / (h * MACRO_STEP / FD_STEP),
+                                    rel=1e-9)
+    assert fwd([0.6])[0] == pytest.approx(theta[0], abs=1e-12)
+    assert (fwd.evaluator.computed, fwd.evaluator.reused) == (2, 1)
+    fwd.close()
+    assert len(list((tmp_path / "cases").glob("macro-*.nc"))) == 2  # kept: a sweep_dir
+    again = forward_model(data, unk, model="macro", known=known, levels=1, sweep_dir=tmp_path)
+    assert np.array_equal(again.jacobian([0.6], [h]), J)
+    assert (again.evaluations, again.evaluator.reused) == (0, 2)
+    again.close()
+
+
+def test_sweep_options_of_a_fit(tmp_path: Path) -> None:
+    """workers, scheduler and sweep_dir are the neo-Hookean model's: with the mesoscopic one
+    (warm-started in this process) they are an error naming them; in a TOML configuration
+    they are keys, sweep_dir and scheduler_security relative to the file."""
+    from softwet.fit.config import fit_config
+
+    data = AngleData(RIGID_LAM, np.full(3, 28.0))
+    with pytest.raises(ParameterError, match="workers.*mesoscopic"):
+        softwet.fit(data, {"gamma_SV1": (0.2, 1.2)}, known={"theta_Y0": 30.0}, workers=2)
+    with pytest.raises(ParameterError, match="sweep_dir"):
+        softwet.fit(data, {"gamma_SV1": (0.2, 1.2)}, sweep_dir=tmp_path)
+    with pytest.raises(ParameterError, match="workers"):
+        softwet.fit(data, {"gamma_SV1": (0.2, 1.2)}, model="macro", workers=0)
+    (tmp_path / "fit.toml").write_text(
+        'model = "macro"\nworkers = 2\nsweep_dir = "eq"\nscheduler_security = "tls.yaml"\n'
+        '[unknowns]\ngamma_SV1 = {lo = 0.2, hi = 1.2}\n'
+        '[[data]]\nkind = "angles"\nfile = "angles.csv"\n')
+    kw = fit_config(tmp_path / "fit.toml")
+    assert kw["workers"] == 2 and kw["sweep_dir"] == tmp_path / "eq"
+    assert kw["security"] == tmp_path / "tls.yaml"
+
+
+@pytest.mark.slow
+def test_neo_hookean_fit_on_a_pool_a_cluster_and_resumed(tmp_path: Path) -> None:
+    """The neo-Hookean fit of gamma_SV1 (2 levels, angles at lam_inf = 1.25, 1.5) in this
+    process, on 2 local workers, on a Dask LocalCluster of 2 workers, and by the command line
+    killed (SIGKILL) after its first equilibria and run again on the same sweep_dir: the same
+    estimate (1e-8: the workers' MKL threads change the round-off), and the run after the kill
+    reads back what the killed one had solved."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    distributed = pytest.importorskip("distributed")
+    from softwet.macro import RefineOptions, equilibrium
+
+    lam = np.array([1.25, 1.5])
+    known = {"theta_Y0": 45.0, "ell_ec": 0.1, "gamma_SL1": 0.3}
+    opts = RefineOptions(levels=2, ell_resolution=0)
+    theta = [equilibrium(lam_inf=v, gamma_SV1=0.6, refine_opts=opts, **known).theta_L_deg
+             for v in lam]
+    data = AngleData(lam, np.array(theta), np.full(2, 0.1))
+    unk = {"gamma_SV1": (0.2, 1.0, 0.5)}
+    kw = dict(model="macro", known=known, levels=2, profile_ci=False)
+    inline = softwet.fit(data, unk, **kw)
+    assert inline.value("gamma_SV1") == pytest.approx(0.6, abs=1e-2)
+    pooled = softwet.fit(data, unk, workers=2, **kw)
+    assert pooled.value("gamma_SV1") == pytest.approx(inline.value("gamma_SV1"), abs=1e-8)
+    assert pooled.evaluations["workers"] == 2
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        dask = softwet.fit(data, unk, scheduler=client, sweep_dir=tmp_path / "dask", **kw)
+    assert dask.value("gamma_SV1") == pytest.approx(inline.value("gamma_SV1"), abs=1e-8)
+
+    write_csv(data, tmp_path / "angles.csv")
+    (tmp_path / "fit.toml").write_text(
+        'model = "macro"\nlevels = 2\nprofile_ci = false\nout = "fit.json"\n'
+        'sweep_dir = "eq"\n[known]\ntheta_Y0 = 45.0\nell_ec = 0.1\ngamma_SL1 = 0.3\n'
+        "[unknowns]\ngamma_SV1 = {lo = 0.2, hi = 1.0, start = 0.5}\n"
+        '[[data]]\nkind = "angles"\nfile = "angles.csv"\n')
+    cmd = [sys.executable, "-m", "softwet.cli", "fit", str(tmp_path / "fit.toml")]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    cases = tmp_path / "eq" / "cases"
+    deadline = time.monotonic() + 300
+    while len(list(cases.glob("macro-*.nc"))) < 3 and time.monotonic() < deadline:
+        assert proc.poll() is None, "the fit ended before it could be killed"
+        time.sleep(0.2)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    solved = len(list(cases.glob("macro-*.nc")))
+    assert solved >= 3 and not (tmp_path / "fit.json").exists()
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    resumed = load(tmp_path / "fit.json")
+    assert resumed.evaluations["stored_equilibria"] >= solved
+    assert resumed.value("gamma_SV1") == pytest.approx(inline.value("gamma_SV1"), abs=1e-10)
+    assert resumed.evaluations["equilibria"] + resumed.evaluations["stored_equilibria"] == \
+        inline.evaluations["equilibria"] + inline.evaluations["stored_equilibria"]
+
+
 def test_known_parameters_with_units() -> None:
     """Known parameters with units are converted once (softwet.units): gamma_LV = 63 mN/m, a
     Winkler stiffness and R give ell_ec = sqrt(gamma_LV / kappa) / R; the forward model built

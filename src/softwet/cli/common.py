@@ -154,6 +154,23 @@ def _check_writable(folder: Path, opt: str) -> None:
         raise UserError(f"{opt}: cannot write in {folder}: {err.strerror or err}") from None
 
 
+def engine_options(workers: int | None) -> list[Callable]:
+    """The sweep engine's options (softwet.sweep.run_sweep): local ``--workers`` (default
+    ``workers``; None: the command's own default) or a Dask ``--scheduler`` with its TLS."""
+    shown = "" if workers is None else f" [default: {workers}]"
+    return [
+        click.option("--workers", type=click.IntRange(min=1), default=workers,
+                     help=f"local worker processes (1: in this process){shown}"),
+        click.option("--scheduler-security", type=click.Path(exists=True, dir_okay=False),
+                     default=None, help="Dask configuration file (YAML) with the TLS settings of "
+                     "the scheduler (distributed.comm.tls.ca-file, client.cert, client.key, ...)"),
+        click.option("--scheduler", type=str, default=None,
+                     help="address tcp://host:port of a trusted Dask scheduler (it exchanges "
+                     "pickles) instead of local workers (the output must be shared with the "
+                     "workers)"),
+    ]
+
+
 def output_options(f: Callable) -> Callable:
     path = click.Path(dir_okay=False, path_type=Path)
     f = click.option("--plot", type=path, help="write a figure (PNG; a .pdf also gets a PNG)")(f)

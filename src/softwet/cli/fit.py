@@ -7,7 +7,8 @@ from pathlib import Path
 
 import click
 
-from softwet.cli.common import echo_json, user_errors
+from softwet.cli.common import echo_json, engine_options, user_errors
+from softwet.cli.options import apply
 
 
 @click.command("fit")
@@ -18,13 +19,21 @@ from softwet.cli.common import echo_json, user_errors
               help="the figure of data against the fit (.png, .pdf) [default: the config's]")
 @click.option("--profile-ci/--no-profile-ci", default=None,
               help="profile-likelihood 95 % intervals [default: the config's, else on]")
+@click.option("--sweep-dir", type=click.Path(file_okay=False, path_type=Path), default=None,
+              help="keep the neo-Hookean equilibria here; the same fit run again reads back "
+              "what is there (resume) [default: the config's, else a temporary directory]")
+@lambda f: apply(f, engine_options(None))
 @click.option("--json", "as_json", is_flag=True, help="print the summary as JSON")
 def fit_cmd(config: Path, out: Path | None, plot: Path | None, profile_ci: bool | None,
-            as_json: bool) -> None:
+            sweep_dir: Path | None, workers: int | None, scheduler: str | None,
+            scheduler_security: str | None, as_json: bool) -> None:
     """Fit the unknowns of CONFIG (TOML: model, [known], [unknowns], [[data]]; docs/fitting.md)
     to its data sets; print the estimates, standard errors and 95 % intervals.
 
-    Warnings (a parameter the data do not determine) print as 'Warning: ...'.
+    The neo-Hookean model's equilibria run on the sweep engine: --workers local processes
+    [default: the config's, else 1] or a Dask --scheduler; the mesoscopic model's are
+    warm-started in this process. Warnings (a parameter the data do not determine) print as
+    'Warning: ...'.
     """
     from softwet.fit.config import fit_config
     from softwet.fit.core import fit
@@ -32,10 +41,9 @@ def fit_cmd(config: Path, out: Path | None, plot: Path | None, profile_ci: bool 
     with user_errors():
         kw = fit_config(config)
         kw["out"] = out or kw.get("out") or config.with_suffix(".fit.json")
-        if plot is not None:
-            kw["plot"] = plot
-        if profile_ci is not None:
-            kw["profile_ci"] = profile_ci
+        given = {"plot": plot, "profile_ci": profile_ci, "sweep_dir": sweep_dir,
+                 "workers": workers, "scheduler": scheduler, "security": scheduler_security}
+        kw.update({k: v for k, v in given.items() if v is not None})
         res = fit(**kw)
     if as_json:
         echo_json(res.summary())

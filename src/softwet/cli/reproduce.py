@@ -7,7 +7,7 @@ from typing import Any
 
 import click
 
-from softwet.cli.common import fmt, user_errors
+from softwet.cli.common import engine_options, fmt, user_errors
 
 
 class FigureFailed(click.ClickException):
@@ -48,14 +48,7 @@ def _sweep_options(default_out: str):
                      "cases"),
         click.option("--quick", is_flag=True,
                      help="coarse settings (minutes, not the paper's accuracy)"),
-        click.option("--workers", type=click.IntRange(min=1), default=2, show_default=True,
-                     help="local worker processes (1: in this process)"),
-        click.option("--scheduler-security", type=click.Path(exists=True, dir_okay=False),
-                     default=None, help="Dask configuration file (YAML) with the TLS settings of "
-                     "the scheduler (distributed.comm.tls.ca-file, client.cert, client.key, ...)"),
-        click.option("--scheduler", type=str, default=None,
-                     help="address tcp://host:port of a trusted Dask scheduler (it exchanges "
-                     "pickles) instead of local workers (OUT must be shared with the workers)"),
+        *engine_options(2),
         click.option("--resume", is_flag=True,
                      help="keep the finished cases in OUT/sweep, run the rest"),
     ]

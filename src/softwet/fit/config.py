@@ -4,8 +4,10 @@ Top-level keys ``model`` ("meso" or "macro"), ``out`` (JSON result), ``plot`` (f
 ``profile_ci`` (bool), ``levels`` (neo-Hookean refinement levels), ``max_nfev``; tables
 ``[known]`` (parameters of the model, as the keywords of softwet.meso.equilibrium or
 softwet.macro.equilibrium, in drop units), ``[unknowns]`` (``name = {lo, hi, start}``) and
-``[[data]]`` (``kind``, ``file``, optional ``lam_inf``, ``sigma``, ``radius``). File names are
-relative to the configuration file.
+``[[data]]`` (``kind``, ``file``, optional ``lam_inf``, ``sigma``, ``radius``); where the
+neo-Hookean equilibria run: ``workers``, ``scheduler`` (a Dask address), ``scheduler_security``
+(its Dask TLS configuration file) and ``sweep_dir`` (where they are kept, so that the fit
+resumes). File names are relative to the configuration file.
 """
 
 from __future__ import annotations
@@ -19,7 +21,11 @@ from softwet.errors import ParameterError
 
 #: the top-level keys and their types
 KEYS = {"model": str, "out": str, "plot": str, "profile_ci": bool, "levels": int,
-        "max_nfev": int, "known": dict, "unknowns": dict, "data": list}
+        "max_nfev": int, "known": dict, "unknowns": dict, "data": list, "workers": int,
+        "scheduler": str, "scheduler_security": str, "sweep_dir": str}
+#: the keys that name files, relative to the configuration file, and their keyword of fit
+PATHS = {"out": "out", "plot": "plot", "sweep_dir": "sweep_dir",
+         "scheduler_security": "security"}
 
 
 def fit_config(path: str | os.PathLike[str]) -> dict[str, Any]:
@@ -44,9 +50,9 @@ def fit_config(path: str | os.PathLike[str]) -> dict[str, Any]:
         if not isinstance(d, dict) or "file" not in d:
             raise ParameterError(f"config [[data]] {i + 1}", d, "a table with a 'file'")
         data.append({**d, "file": path.parent / d["file"]})
-    out = {k: v for k, v in raw.items() if k not in ("data", "out", "plot")}
-    for k in ("out", "plot"):
+    out = {k: v for k, v in raw.items() if k not in ("data", *PATHS)}
+    for k, kw in PATHS.items():
         if k in raw:
-            out[k] = path.parent / raw[k]
+            out[kw] = path.parent / raw[k]
     out["data"] = data
     return out

@@ -442,19 +442,41 @@ def _dimensionless(model: str, known: dict[str, Any]) -> dict[str, Any]:
 
 def forward_model(data: Sequence[Any] | Any, unknowns: Mapping[str, Any] | Sequence[Unknown],
                   *, model: str = "meso", known: Mapping[str, Any] | None = None,
-                  levels: int | None = None) -> MesoForward | MacroForward:
+                  levels: int | None = None, workers: int = 1, scheduler: Any = None,
+                  security: Any = None, sweep_dir: str | os.PathLike[str] | None = None
+                  ) -> MesoForward | MacroForward:
     """The forward model ``fit`` builds for these arguments; pass it to several fits of data
     of the same design (``fit(..., forward=...)``: e.g. noise realisations) to keep its warm
-    states."""
+    states (meso) or its stored equilibria (macro). ``workers``, ``scheduler``, ``security``
+    and ``sweep_dir``: where the neo-Hookean equilibria run and are kept (``fit``)."""
     sets, unk, known = _prepare(data, unknowns, model, known)
-    return _make_forward(model, known, [u.name for u in unk], [s.obs for s in sets], levels)
+    return _make_forward(model, known, [u.name for u in unk], [s.obs for s in sets], levels,
+                         dict(workers=workers, scheduler=scheduler, security=security),
+                         sweep_dir)
 
 
 def _make_forward(model: str, known: dict[str, Any], names: list[str],
-                  obs: list[Observation], levels: int | None) -> MesoForward | MacroForward:
+                  obs: list[Observation], levels: int | None, engine: dict[str, Any],
+                  sweep_dir: str | os.PathLike[str] | None) -> MesoForward | MacroForward:
+    """The forward model; the neo-Hookean one's equilibria on the sweep engine (``engine``:
+    workers, scheduler, security; ``sweep_dir`` keeps them)."""
+    from softwet.sweep import Evaluator
+
+    if model == "meso" and (engine["workers"] != 1 or engine["scheduler"] is not None
+                            or sweep_dir is not None):
+        given = {k: v for k, v in (*engine.items(), ("sweep_dir", sweep_dir))
+                 if v is not None and (k != "workers" or v != 1)}
+        raise ParameterError(", ".join(given), given, "workers = 1 and no scheduler or "
+                             "sweep_dir with the mesoscopic model",
+                             "its evaluations are warm-started from the last states in this "
+                             "process, a few Newton iterations each, cheaper than sending "
+                             "them to other processes (docs/fitting.md, Cost); the sweep "
+                             "engine runs the neo-Hookean model's")
     try:
-        return (MesoForward(known, names, obs) if model == "meso"
-                else MacroForward(known, names, obs, levels))
+        if model == "meso":
+            return MesoForward(known, names, obs)
+        evaluator = Evaluator(MacroForward.TASK, sweep_dir, prefix="macro", **engine)
+        return MacroForward(known, names, obs, levels, evaluator)
     except TypeError as err:  # an unknown keyword of MesoParams.with_ / MacroParams
         raise ParameterError("known", sorted(known), f"fields of the {model} parameters",
                              str(err)) from None
@@ -472,7 +494,8 @@ def fit(data: Sequence[Any] | Any, unknowns: Mapping[str, Any] | Sequence[Unknow
         model: str = "meso", known: Mapping[str, Any] | None = None,
         profile_ci: bool = True, levels: int | None = None, max_nfev: int = 30,
         out: str | os.PathLike[str] | None = None, plot: str | os.PathLike[str] | None = None,
-        forward: Any = None) -> FitResult:
+        forward: Any = None, workers: int = 1, scheduler: Any = None, security: Any = None,
+        sweep_dir: str | os.PathLike[str] | None = None) -> FitResult:
     """Fit ``unknowns`` (e.g. ``{"gamma_SV1": (0, 2), "gamma_SL1": (0, 2)}``) of ``model``
     ("meso" or "macro" = neo-Hookean) at the ``known`` parameters (MesoParams / MacroParams
     fields and surface fields, e.g. ``{"theta_Y0": 30, "ell_ec": 0.1, "geometry":
@@ -484,16 +507,43 @@ def fit(data: Sequence[Any] | Any, unknowns: Mapping[str, Any] | Sequence[Unknow
     when the data do not determine a parameter (the message is also in ``result.warnings``).
     ``levels``: the neo-Hookean model's refinement levels. ``forward``: a forward model of the
     same design to reuse (``forward_model``; any object with its interface).
+
+    The neo-Hookean equilibria run on the sweep engine (softwet.sweep.Evaluator): ``workers``
+    local processes (1: this one) or a Dask ``scheduler`` (address or Client; ``security`` its
+    TLS settings) solve an evaluation's prestretches and a Jacobian's columns in parallel;
+    ``sweep_dir`` keeps every equilibrium under a hash of its parameters, so that the same fit
+    run again (after it died, or with other options such as profile_ci) reads back what was
+    solved instead of solving it again.
     """
     t0 = time.perf_counter()
     sets, unk, known = _prepare(data, unknowns, model, known)
     names = [u.name for u in unk]
-    if forward is None:
-        forward = _make_forward(model, known, names, [s.obs for s in sets], levels)
+    own = forward is None
+    if own:
+        forward = _make_forward(model, known, names, [s.obs for s in sets], levels,
+                                dict(workers=workers, scheduler=scheduler, security=security),
+                                sweep_dir)
     elif not _same_design(forward, names, [s.obs for s in sets]):
         raise ParameterError("forward", type(forward).__name__, "a forward model of the same "
                              "unknowns and data design (prestretches, profile positions)")
-    ev0 = (forward.evaluations, forward.perturbed)
+    try:
+        res = _fit(forward, model, known, sets, unk, profile_ci, max_nfev, t0)
+    finally:
+        if own and hasattr(forward, "close"):
+            forward.close()
+    if out is not None:
+        res.save(out)
+    if plot is not None:
+        res.plot(plot)
+    return res
+
+
+def _fit(forward: Any, model: str, known: dict[str, Any], sets: list[DataSet],
+         unk: list[Unknown], profile_ci: bool, max_nfev: int, t0: float) -> FitResult:
+    """The fit proper (``fit``'s arguments checked, its forward model made)."""
+    names = [u.name for u in unk]
+    ev0 = (forward.evaluations, forward.perturbed,
+           getattr(getattr(forward, "evaluator", None), "reused", 0))
     pb = _Problem(forward, sets, unk)
     x0 = np.array([u.x0 for u in unk])
     best, chi2 = pb.minimise(x0, max_nfev=max_nfev)
@@ -535,10 +585,12 @@ def fit(data: Sequence[Any] | Any, unknowns: Mapping[str, Any] | Sequence[Unknow
                             "equilibria": forward.evaluations - ev0[0],
                             "perturbed_equilibria": forward.perturbed - ev0[1],
                             "seconds": time.perf_counter() - t0})
-    if out is not None:
-        res.save(out)
-    if plot is not None:
-        res.plot(plot)
+    ev = getattr(forward, "evaluator", None)
+    if ev is not None:  # the sweep engine's: where they ran, and what was read back
+        res.evaluations.update({"stored_equilibria": ev.reused - ev0[2],
+                                "workers": ev.workers,
+                                "scheduler": None if ev.scheduler is None else str(ev.scheduler),
+                                "sweep_dir": str(ev.out_dir) if ev.kept else None})
     return res
 
 

@@ -8,7 +8,9 @@ instead of a cold start and homotopy in ell_ec, so the evaluations run in-proces
 between the base and the perturbed state, which would move theta_L by the discretisation error)
 of the states linearised with the sensitivities dz/dt = -J^-1 dG/dt (dG/dt exact from the
 registry softwet.meso.params.CONTINUATION for gamma_SV1 and ell_ec).
-``MacroForward`` solves the neo-Hookean model anew for every evaluation.
+``MacroForward`` solves the neo-Hookean model anew for every evaluation, through the sweep
+engine (a local pool or a Dask cluster run an evaluation's prestretches and a Jacobian's columns
+in parallel).
 """
 
 from __future__ import annotations
@@ -221,12 +223,25 @@ class MesoForward:
 
 class MacroForward:
     """The neo-Hookean model (softwet.macro.equilibrium) at the ``known`` parameters, solved anew
-    at every evaluation (``levels`` refinement levels); the Jacobian by one-sided differences."""
+    at every evaluation (``levels`` refinement levels); the Jacobian by one-sided differences.
+
+    The equilibria run through the sweep engine (``evaluator``, softwet.sweep.Evaluator; by
+    default in this process): all prestretches of an evaluation, and all columns of a
+    Jacobian, as one batch of independent cases (parallel on a local pool or a Dask cluster),
+    each stored under a hash of its parameters, so that an evaluation is never solved twice and
+    a fit on the same ``sweep_dir`` resumes (softwet.fit.fit).
+    """
 
     model = "macro"
+    #: the sweep task of one equilibrium
+    TASK = "softwet.sweep.tasks:macro_equilibrium"
 
     def __init__(self, known: Mapping[str, Any], names: Sequence[str],
-                 observations: Sequence[Observation], levels: int | None = None) -> None:
+                 observations: Sequence[Observation], levels: int | None = None,
+                 evaluator: Any = None) -> None:
+        from softwet.macro import MacroParams
+        from softwet.sweep import Evaluator
+
         for o in observations:
             if o.kind == "profile":
                 raise ParameterError("data.profile", "a profile", "angles only with the "
@@ -234,45 +249,67 @@ class MacroForward:
                                      "mesh; not fitted yet)")
         self.known = {k: v for k, v in known.items() if k != "lam_inf"}
         self.names = tuple(names)
+        MacroParams().with_(**self.known)  # names and ranges checked here, not in a worker
         self.observations = tuple(observations)
         self.levels = levels
         self.lams = prestretches(observations)
-        self.evaluations = 0
+        self.evaluator = evaluator if evaluator is not None else Evaluator(self.TASK,
+                                                                           prefix="macro")
+        self.evaluations = 0  # equilibria solved (read back from the sweep directory: reused)
         self.perturbed = 0
-        self._cache: dict[tuple[float, ...], dict[float, Any]] = {}
+
+    def _kwargs(self, values: Sequence[float], lam: float) -> dict[str, Any]:
+        kw = dict(self.known, **dict(zip(self.names, map(float, values), strict=True)),
+                  lam_inf=float(lam))
+        if self.levels is not None:  # a few levels, the mesh not refined for ell_ec
+            kw.update(levels=self.levels, ell_resolution=0)
+        return kw
+
+    def _batch(self, points: Sequence[Sequence[float]]) -> list[dict[float, Any]]:
+        """The equilibria (Datasets by lam_inf) at each of ``points``, solved as one batch."""
+        kws = [self._kwargs(p, lam) for p in points for lam in self.lams]
+        before = self.evaluator.computed
+        out = self.evaluator.map(kws)
+        self.evaluations += self.evaluator.computed - before
+        for kw, res in zip(kws, out, strict=True):
+            if isinstance(res, str):
+                shown = {n: kw[n] for n in (*self.names, "lam_inf")}
+                raise ConvergenceError(f"the neo-Hookean equilibrium at {shown} failed: {res}")
+        n = len(self.lams)
+        return [dict(zip(self.lams, out[k * n:(k + 1) * n], strict=True))
+                for k in range(len(points))]
 
     def equilibria(self, values: Sequence[float]) -> dict[float, Any]:
-        from softwet.macro import RefineOptions, equilibrium
+        """The equilibria at each prestretch (xarray Datasets of the shared vocabulary)."""
+        return self._batch([values])[0]
 
-        key = tuple(map(float, values))
-        if key not in self._cache:
-            kw = dict(self.known, **dict(zip(self.names, key, strict=True)))
-            if self.levels is not None:  # a few levels, the mesh not refined for ell_ec
-                kw["refine_opts"] = RefineOptions(levels=self.levels, ell_resolution=0)
-            self._cache = {key: {lam: equilibrium(lam_inf=lam, **kw) for lam in self.lams}}
-            self.evaluations += len(self.lams)
-        return self._cache[key]
+    def _vector(self, results: Mapping[float, Any]) -> np.ndarray:
+        return np.concatenate([predictions(o, results, False) for o in self.observations])
 
     def __call__(self, values: Sequence[float]) -> np.ndarray:
-        res = self.equilibria(values)
-        return np.concatenate([predictions(o, res, False) for o in self.observations])
+        return self._vector(self.equilibria(values))
 
     def jacobian(self, values: Sequence[float], steps: Sequence[float],
                  which: Sequence[int] | None = None) -> np.ndarray:
         """One-sided differences of solves from scratch, with MACRO_STEP / FD_STEP times the
         given steps: each solve refines its own mesh, whose discretisation error differs
         between nearby parameters, so the step must be large against it (theta_L is smooth
-        on that scale: its curvature in gamma^1 is that of eq:Young)."""
-        f0 = self(values)
-        cols = []
-        for j in range(len(self.names)) if which is None else which:
-            h = steps[j] * MACRO_STEP / FD_STEP
+        on that scale: its curvature in gamma^1 is that of eq:Young). The base point and the
+        perturbed ones are one batch."""
+        which = list(range(len(self.names)) if which is None else which)
+        hs, points = [], [list(map(float, values))]
+        for j in which:
+            hs.append(steps[j] * MACRO_STEP / FD_STEP)
             v = np.array(values, dtype=float)
-            v[j] += h
-            cols.append((self(v) - f0) / h)
-            self.perturbed += len(self.lams)
-        self(values)  # keep the base point cached
-        return np.column_stack(cols)
+            v[j] += hs[-1]
+            points.append(v.tolist())
+        base, *moved = [self._vector(r) for r in self._batch(points)]
+        self.perturbed += len(which) * len(self.lams)
+        return np.column_stack([(f - base) / h for f, h in zip(moved, hs, strict=True)])
+
+    def close(self) -> None:
+        """End the evaluator (its scheduler connection, its temporary directory)."""
+        self.evaluator.close()
 
 
 def fd_steps(values: Sequence[float], bounds: Sequence[tuple[float, float]]) -> list[float]:

@@ -264,7 +264,7 @@ def _entry(case: Case, status: str, seconds: float | None = None) -> dict[str, A
 def run_sweep(cases: Sequence[Case], out_dir: str | Path, *, workers: int = 2,
               scheduler: str | Any | None = None, resume: bool = False, progress: bool = True,
               desc: str = "sweep", allow_modules: Sequence[str] = (),
-              security: Any = None) -> SweepReport:
+              security: Any = None, pool: Any = None) -> SweepReport:
     """Run ``cases``, each result stored as it finishes; returns the report (also on failures).
 
     ``scheduler=None`` uses a local spawn process pool of ``workers`` (``workers=1`` runs in
@@ -275,7 +275,9 @@ def run_sweep(cases: Sequence[Case], out_dir: str | Path, *, workers: int = 2,
     retried); without it existing results of the same names are an error, never overwritten.
     Tasks must be functions of TASK_MODULES or of ``allow_modules`` (checked before anything is
     imported). SIGTERM (and Ctrl-C) stop the sweep cleanly: the workers are ended, the index
-    says which cases were interrupted, and ``resume=True`` runs them again.
+    says which cases were interrupted, and ``resume=True`` runs them again. ``pool``: a
+    ``softwet.sweep.pool.LocalPool`` to run on and keep open (instead of a pool of ``workers``
+    for this sweep only).
     """
     t0 = time.perf_counter()
     cases = list(cases)
@@ -286,14 +288,15 @@ def run_sweep(cases: Sequence[Case], out_dir: str | Path, *, workers: int = 2,
     own = connect(scheduler, security) if isinstance(scheduler, str) else None
     try:
         return _sweep(cases, Path(out_dir), workers, own or scheduler, resume, progress, desc,
-                      tuple(allow_modules), t0)
+                      tuple(allow_modules), t0, pool)
     finally:
         if own is not None:
             own.close()
 
 
 def _sweep(cases: list[Case], out: Path, workers: int, scheduler: Any, resume: bool,
-           progress: bool, desc: str, allowed: tuple[str, ...], t0: float) -> SweepReport:
+           progress: bool, desc: str, allowed: tuple[str, ...], t0: float,
+           keep: Any = None) -> SweepReport:
     names = [c.name for c in cases]
     if dup := sorted({n for n in names if names.count(n) > 1}):
         raise ParameterError("cases", dup, "unique case names")
@@ -333,10 +336,10 @@ def _sweep(cases: list[Case], out: Path, workers: int, scheduler: Any, resume: b
         with sigterm_as_interrupt():
             if todo and scheduler is not None:
                 cluster.run_dask(todo, str(out), scheduler, tracker, allowed)
-            elif todo and workers == 1:
+            elif todo and workers == 1 and keep is None:
                 pool.run_inline(todo, str(out), tracker, allowed)
             elif todo:
-                pool.run_pool(todo, str(out), workers, tracker, allowed)
+                pool.run_pool(todo, str(out), workers, tracker, allowed, keep)
     except KeyboardInterrupt:
         tracker.interrupted()
         raise

@@ -63,23 +63,46 @@ def _end_pool(pool: ProcessPoolExecutor) -> None:
             p.kill()
 
 
+class LocalPool:
+    """A spawn process pool of ``workers`` that outlives one sweep: a caller that runs many
+    small sweeps (softwet.sweep.Evaluator) keeps its workers, and what they imported (NGSolve),
+    from one to the next. ``end`` stops it; a pool broken by a dying worker is replaced."""
+
+    def __init__(self, workers: int) -> None:
+        self.workers = workers
+        self._pool: ProcessPoolExecutor | None = None
+
+    def get(self) -> ProcessPoolExecutor:
+        if self._pool is None:
+            self._pool = ProcessPoolExecutor(
+                max_workers=self.workers, mp_context=multiprocessing.get_context("spawn"),
+                initializer=_init_worker,
+                initargs=(os.getpid(), max(1, (os.cpu_count() or 1) // self.workers)))
+        return self._pool
+
+    def replace(self) -> ProcessPoolExecutor:
+        self.end()
+        return self.get()
+
+    def end(self) -> None:
+        if self._pool is not None:
+            _end_pool(self._pool)
+            self._pool = None
+
+
 def run_pool(todo: list[Case], out: str, workers: int, tracker: Tracker,
-              allowed: tuple[str, ...]) -> None:
-    """A spawn process pool (NGSolve and forked BLAS threads do not mix).
+              allowed: tuple[str, ...], keep: LocalPool | None = None) -> None:
+    """A spawn process pool (NGSolve and forked BLAS threads do not mix): ``keep``, which stays
+    open afterwards, or one of min(workers, cases) for this sweep.
 
     At most ``workers`` cases are submitted at a time, so the ones in flight are the ones
     running: if a worker process dies, only they are failed and the pool is replaced. The
     workers die with this process (_init_worker), and an interrupt ends them (_end_pool).
     """
     queue = deque(todo)
-    n = min(workers, len(todo))
-
-    def new_pool() -> ProcessPoolExecutor:
-        return ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=_init_worker,
-                                   initargs=(os.getpid(), max(1, (os.cpu_count() or 1) // n)))
-
-    pool = new_pool()
+    local = keep or LocalPool(min(workers, len(todo)))
+    n = local.workers
+    pool = local.get()
     running: dict[Future, Case] = {}
     try:
         while queue or running:
@@ -108,10 +131,10 @@ def run_pool(todo: list[Case], out: str, workers: int, tracker: Tracker,
                     tracker.finish(failure(case, "BrokenProcessPool: a worker process died "
                                                   "running this case or one beside it"))
                 running.clear()
-                _end_pool(pool)
-                pool = new_pool()
+                pool = local.replace()
     except BaseException:
-        _end_pool(pool)
+        local.end()
         raise
     else:
-        pool.shutdown(wait=True, cancel_futures=True)
+        if keep is None:
+            pool.shutdown(wait=True, cancel_futures=True)

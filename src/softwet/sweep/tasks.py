@@ -39,12 +39,15 @@ def macro_chain(ell_ec_values: Sequence[float] | None = None, levels: int | None
     return chain(ell_ec_values=values, refine_opts=opts, **kw).to_xarray()
 
 
-def macro_equilibrium(levels: int | None = None, **kw: Any) -> xr.Dataset:
-    """One neo-Hookean equilibrium; ``levels`` of adaptive refinement, kw parameter changes."""
+def macro_equilibrium(levels: int | None = None, ell_resolution: float | None = None,
+                      **kw: Any) -> xr.Dataset:
+    """One neo-Hookean equilibrium; ``levels`` of adaptive refinement (and RefineOptions'
+    ``ell_resolution``, 0: no extra levels for ell_ec), kw parameter changes."""
     from softwet.macro import RefineOptions, equilibrium
 
-    opts = RefineOptions(levels=levels) if levels is not None else None
-    return equilibrium(refine_opts=opts, **kw).to_xarray()
+    ro = {k: v for k, v in (("levels", levels), ("ell_resolution", ell_resolution))
+          if v is not None}
+    return equilibrium(refine_opts=RefineOptions(**ro) if ro else None, **kw).to_xarray()
 
 
 def meso_evolve(**kw: Any) -> xr.Dataset:
