@@ -109,3 +109,43 @@ def test_fit_start_does_not_change_the_fit(geom: str) -> None:
             for start in (None, 1.01 * drop.apex_curvature)]
     assert fits[1]["apex_curvature"] == pytest.approx(drop.apex_curvature, rel=1e-7)
     assert fits[1]["theta_L_deg"] == pytest.approx(fits[0]["theta_L_deg"], abs=1e-7)
+
+
+@pytest.mark.parametrize("geom", GEOMS)
+@pytest.mark.parametrize("bond", [1.0, 10.0, 100.0])
+def test_spectral_graph_is_the_shooting(geom: str, bond: float) -> None:
+    """The fit's Chebyshev profile (graph_profile) is the arclength shooting's to its tolerance,
+    its d zeta / d log b the finite difference; a profile that turns vertical before the end
+    of the interval is refused (the fit then integrates)."""
+    from softwet.analysis.sessile import graph_profile, shoot
+
+    drop = sessile_drop(40.0, bond, geom, half_width=1.0)
+    b = drop.apex_curvature
+    prof = graph_profile(b, bond, geom, 0.7)
+    assert prof is not None
+    for x in (0.2, 0.5, 0.7):
+        sol = shoot(b, bond, geom, width=x)
+        assert float(prof(x)) == pytest.approx(sol.y[1, -1], rel=1e-9)
+        assert math.asin(float(prof(x, prof.sin))) == pytest.approx(sol.y[2, -1], rel=1e-9)
+    step = 1e-6
+    up, down = (graph_profile(b * math.exp(e), bond, geom, 0.7) for e in (step, -step))
+    fd = (float(up(0.7)) - float(down(0.7))) / (2 * step)
+    assert float(prof(0.7, prof.zeta_b)) == pytest.approx(fd, rel=1e-6)
+    vertical = shoot(b, bond, geom, angle=math.pi / 2).y[0, -1]
+    assert graph_profile(b, bond, geom, 1.1 * vertical) is None
+
+
+@pytest.mark.parametrize("geom", GEOMS)
+def test_spectral_fit_is_the_drop(geom: str) -> None:
+    """fit_sessile on the exact profile of a sessile drop returns its apex curvature and, at the
+    level of the substrate, its contact angle and half-width."""
+    from softwet.analysis.sessile import fit_sessile
+
+    drop = sessile_drop(30.0, 10.0, geom, half_width=1.0, points=401)
+    core = drop.x < 0.7
+    x = np.concatenate([-drop.x[core][::-1], drop.x[core]])
+    y = np.concatenate([drop.z[core][::-1], drop.z[core]])
+    fit = fit_sessile(x, y, 10.0, geom, 0.0, 0.0, 1.5 * drop.apex_curvature)
+    assert fit["apex_curvature"] == pytest.approx(drop.apex_curvature, rel=1e-8)
+    assert fit["theta_L_deg"] == pytest.approx(30.0, abs=1e-8)
+    assert fit["r"] == pytest.approx(1.0, rel=1e-9)

@@ -18,7 +18,9 @@ circular cap (softwet.physics.geometry: cap_volume, cap_height); large plane dro
 H = 2 l_c sin(theta / 2) (the first integral of the plane equation), puddles around an axis too
 up to O(l_c / r). The vertical force balance of the drop, (p_0 + Bo H) A_base = Bo V +
 sin(theta) L_cl (pressure on the wetted base against weight and the contact-line pull, L_cl = 2
-or 2 pi r), holds to the integration tolerance (``SessileDrop.vertical_forces``).
+or 2 pi r), holds to the integration tolerance (``SessileDrop.vertical_forces``). The liquid
+angle's fit (``fit_sessile``) takes the profile as a graph zeta(x) instead, by Chebyshev
+collocation (``graph_profile``).
 
     >>> drop = sessile_drop(60.0, bond=1.0, geometry="plane", half_width=1.0)
     >>> drop.apex_height, drop.volume, drop.x, drop.z   # z: height above the substrate
@@ -28,9 +30,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cache
 from typing import Any
 
 import numpy as np
+from numpy.polynomial import chebyshev as cheb
 
 from softwet.errors import ParameterError
 from softwet.physics import Geometry
@@ -46,6 +50,13 @@ FIT_RTOL = 1e-9
 FIT_DECADES = 25.0
 #: Gauss-Newton iterations of the fit before the scalar search takes over
 FIT_ITER = 12
+#: Chebyshev nodes of the fit's spectral profile (``graph_profile``), tried in turn until its
+#: coefficients decay below SPECTRAL_TAIL; beyond them the adaptive integration takes over
+#: (from ~96 nodes threaded BLAS makes the dense solves cost more than the integration)
+SPECTRAL_NODES = (32, 64)
+SPECTRAL_TAIL = 1e-12
+#: Newton iterations of one spectral profile (3-5 from the flat start)
+SPECTRAL_ITER = 30
 
 
 @dataclass(frozen=True)
@@ -137,6 +148,116 @@ def shoot(apex_curvature: float, bond: float, geometry: str | Geometry, *,
     return sol
 
 
+@cache
+def _chebyshev(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The n Chebyshev points of the first kind on [0, 1] (increasing; none on the axis, where
+    the hoop curvature is a limit), the map from values there to Chebyshev coefficients, and
+    the spectral integration from 0: values of f -> values of int_0^t f."""
+    t = (cheb.chebpts1(n) + 1) / 2
+    to_coef = np.linalg.inv(cheb.chebvander(2 * t - 1, n - 1))
+    integral = cheb.chebint(np.eye(n), lbnd=-1, scl=0.5, axis=0)  # coefficients, from t = 0
+    return t, to_coef, cheb.chebvander(2 * t - 1, n) @ integral @ to_coef
+
+
+@dataclass(frozen=True)
+class GraphProfile:
+    """The Young-Laplace profile zeta(x) of apex curvature exp(log_b) on [0, length] as
+    Chebyshev series in 2 x / length - 1: the depth below the apex, its derivative in log b and
+    s = sin(phi); ``values``, ``values_b``: zeta and zeta_b on the nodes (a next solve's start)."""
+
+    length: float
+    log_b: float
+    zeta: np.ndarray
+    zeta_b: np.ndarray
+    sin: np.ndarray
+    values: np.ndarray
+    values_b: np.ndarray
+
+    def __call__(self, x: np.ndarray, coef: np.ndarray | None = None) -> np.ndarray:
+        return cheb.chebval(2 * np.asarray(x) / self.length - 1, self.zeta if coef is None
+                            else coef)
+
+
+def _graph_solve(b: float, bond: float, c: int, length: float, n: int,
+                 near: GraphProfile | None = None) -> GraphProfile | None:
+    """The profile on n nodes (None where it turns vertical or Newton fails): as a graph,
+    s = sin(phi) has ds/dx = c b + Bo zeta - (c - 1) s / x (the curvature of ``shoot``), so
+    x^(c-1) s = int_0^x t^(c-1) (c b + Bo zeta) dt (regular on the axis), and zeta =
+    int_0^x s / sqrt(1 - s^2): the Volterra equation zeta = Q g(A (c b + Bo zeta)), solved by
+    Newton on the collocation values (Q the spectral integral, A = Q in the plane and
+    x^-1 Q x around an axis), from the flat apex or from the tangent of the profile ``near``
+    (another b, the same nodes)."""
+    t, to_coef, Q = _chebyshev(n)
+    x, Q = length * t, length * Q
+    A = Q if c == 1 else (Q * x) / x[:, None]
+    k0 = A @ np.full(n, c * b)  # s of the circle of curvature b (Bo = 0)
+    log_b = math.log(b)
+    zeta = np.zeros(n)
+    if near is not None and near.length == length and near.values.size == n:
+        zeta = near.values + (log_b - near.log_b) * near.values_b
+    for _ in range(SPECTRAL_ITER):
+        s = k0 + bond * (A @ zeta)
+        if not np.all(np.abs(s) < 1):
+            return None
+        q = 1 - s * s
+        dg = q ** -1.5
+        # J = I - Q g'(s) A Bo, g(s) = s / sqrt(1 - s^2): dzeta/dx = tan(phi)
+        J = np.eye(n) - bond * (Q * dg) @ A
+        dz = np.linalg.solve(J, zeta - Q @ (s / np.sqrt(q)))
+        zeta = zeta - dz
+        if np.max(np.abs(dz)) <= 1e-14 * np.max(np.abs(zeta)):
+            break
+    else:
+        return None
+    s = k0 + bond * (A @ zeta)
+    if not np.all(np.abs(s) < 1):
+        return None
+    # d zeta / d log b: J zeta_b = Q g'(s) A c b (dk0 / d log b = k0), on the last Newton
+    # iteration's J (the converged one to round-off: zeta_b only steers the fit)
+    zeta_b = np.linalg.solve(J, Q @ (dg * k0))
+    return GraphProfile(length, log_b, to_coef @ zeta, to_coef @ zeta_b, to_coef @ s, zeta,
+                        zeta_b)
+
+
+def graph_profile(b: float, bond: float, geometry: str | Geometry, length: float,
+                  near: GraphProfile | None = None) -> GraphProfile | None:
+    """The Young-Laplace profile of apex curvature b as a graph zeta(x), 0 <= x <= length, by
+    Chebyshev collocation (``_graph_solve``; the spectral series converge geometrically on a
+    graph): on the fewest SPECTRAL_NODES whose coefficients decay to SPECTRAL_TAIL. None where
+    it turns vertical before ``length`` or is not resolved (puddles far wider than l_c): the
+    caller integrates instead. ``near``: a profile of a nearby b to start Newton from."""
+    c = 1 if _geometry(geometry).mirrored else 2
+    for n in SPECTRAL_NODES:
+        prof = _graph_solve(float(b), float(bond), c, float(length), n, near)
+        if prof is None:
+            return None
+        z = np.abs(prof.zeta)
+        if np.max(z[-3:]) <= SPECTRAL_TAIL * np.max(z):
+            return prof
+    return None
+
+
+def _crossing(b: float, bond: float, geom: Geometry, depth: float,
+              width: float) -> tuple[float, float] | None:
+    """The half-width x and tangent angle phi (rad) where the profile of apex curvature b
+    reaches ``depth`` below the apex, from its spectral graph on [0, L] with L from 1.5
+    ``width`` (the core's: the crossing lies near width / core) growing until the crossing is
+    inside; None where that fails (the caller shoots)."""
+    from scipy.optimize import brentq
+
+    length, prof = 1.5 * width, None
+    for _ in range(3):
+        prof = graph_profile(b, bond, geom, length)
+        if prof is None or prof(length) >= depth:  # zeta grows from 0 at the apex
+            break
+        length *= 1.5
+    if prof is None or prof(length) < depth:
+        return None
+    x = brentq(lambda xx: float(prof(xx)) - depth, 0.0, length, xtol=1e-15,
+               rtol=4 * np.finfo(float).eps)
+    return x, math.asin(float(prof(x, prof.sin)))
+
+
 def _measure(drop_x: float, zeta: float, q: float, plane: bool) -> float:
     """The drop's volume from its half-width r, height H and Q (see ``shoot``)."""
     if plane:
@@ -222,7 +343,11 @@ def fit_sessile(x: np.ndarray, y: np.ndarray, bond: float, geometry: str | Geome
     profile's sensitivity to log b; a bounded scalar search where that fails), the apex height
     eliminated in closed form (the mean offset). ``start`` (default ``curvature``) is a better
     first guess of b for the Gauss-Newton iteration, e.g. from the drop's pressure; the scalar
-    search's bounds stay those of ``curvature``. Returns theta_L_deg (the profile's angle at the
+    search's bounds stay those of ``curvature``. The profiles are the spectral graphs of
+    ``graph_profile`` (the core's, and for the crossing one reaching beyond it), each a few
+    dense Newton solves on 32 nodes instead of ~200 Python steps of an adaptive integrator;
+    where they fail (steep or very flat), the integrations of ``depth_at`` and ``shoot``.
+    Returns theta_L_deg (the profile's angle at the
     crossing), r (the crossing's distance from the centre), the apex height y_apex and the
     apex curvature b. Raises ValueError if the profile does not reach y_star.
     """
@@ -235,12 +360,19 @@ def fit_sessile(x: np.ndarray, y: np.ndarray, bond: float, geometry: str | Geome
 
     c = 1 if geom.mirrored else 2
     x_eval, back = np.unique(xs, return_inverse=True)  # both halves of the core: pairs
+    last: list[GraphProfile | None] = [None]  # the latest spectral profile: the next's start
 
     def depth_at(b: float, sensitivity: bool = False) -> tuple[np.ndarray, np.ndarray] | None:
         """zeta at xs on the profile of apex curvature b, and d zeta / d log b (the variational
         equation) with ``sensitivity``, integrated in x (the core's profile is a graph, phi <
         pi/2): dzeta/dx = tan(phi), dphi/dx = K / cos(phi), K = c b + Bo zeta - (c - 1)
-        sin(phi) / x (K / c on the axis)."""
+        sin(phi) / x (K / c on the axis). The spectral graph (``graph_profile``) where it
+        resolves the core: the same profile to ~1e-11 at a few percent of the cost."""
+        prof = graph_profile(b, bond, geom, width, last[0])
+        if prof is not None:
+            last[0] = prof
+            return prof(xs), (prof(xs, prof.zeta_b) if sensitivity else np.zeros_like(xs))
+
         def rhs(xx: float, yy: np.ndarray) -> list[float]:
             zeta, phi = yy[0], yy[1]
             k = c * b + bond * zeta
@@ -307,8 +439,12 @@ def fit_sessile(x: np.ndarray, y: np.ndarray, bond: float, geometry: str | Geome
         b = math.exp(res.x)
     if y_apex is None:
         y_apex = float(np.mean(ys + depth_at(b)[0]))
-    sol = shoot(b, bond, geom, depth=y_apex - y_star)
-    if sol.y[1, -1] < (y_apex - y_star) * (1 - 1e-9):
-        raise ValueError("the fitted Young-Laplace profile does not reach the ridge tip height")
-    return {"theta_L_deg": math.degrees(sol.y[2, -1]), "r": float(sol.y[0, -1]),
-            "y_apex": y_apex, "apex_curvature": b}
+    cross = _crossing(b, bond, geom, y_apex - y_star, width)
+    if cross is None:  # steep or flat beyond the spectral graph's reach: shoot in arclength
+        sol = shoot(b, bond, geom, depth=y_apex - y_star)
+        if sol.y[1, -1] < (y_apex - y_star) * (1 - 1e-9):
+            raise ValueError("the fitted Young-Laplace profile does not reach the ridge tip "
+                             "height")
+        cross = float(sol.y[0, -1]), float(sol.y[2, -1])
+    return {"theta_L_deg": math.degrees(cross[1]), "r": float(cross[0]), "y_apex": y_apex,
+            "apex_curvature": b}
