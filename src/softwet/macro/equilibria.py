@@ -18,7 +18,7 @@ import ngsolve as ng
 import numpy as np
 import xarray as xr
 
-from softwet.errors import ConvergenceError, ParameterError
+from softwet.errors import ConvergenceError, InadmissibleError, ParameterError
 from softwet.macro.mesh import contact_neighbours, min_element_size, top_nodes
 from softwet.macro.model import MacroModel
 from softwet.macro.params import NEWTON, MacroParams, RefineOptions
@@ -89,6 +89,10 @@ class MacroSolver:
         self.coarse = False                     # solving a level that is not the last
         self.limited: MacroEquilibrium | None = None  # run_levels stopped early (constant gamma)
         self.converged: list[tuple[float, np.ndarray]] = []  # (log ell_ec, state) on this mesh
+        self._jacobian: list = []   # the last factorisation of a Newton solve (solver.newton)
+        #: the predictor of a warm start: the tangent (else the secant; solve(fallbacks=False)
+        #: and a chain's retry of a refused point use the secant, see chain)
+        self.tangent = True
 
     # -- solving -------------------------------------------------------------------------------
     def _newton(self, ell_ec: float, max_jacobians: int | None = None) -> NewtonStats:
@@ -100,7 +104,8 @@ class MacroSolver:
         # there (1 in the plane, 2 pi R around an axis): scaled so, the tolerance means the same
         opts = replace(opts, tol=opts.tol * self.params.geom.measure(1.0))
         self._predict(math.log(ell_ec))
-        st = newton(self.model, self.gf, opts, f" at ell_ec = {ell_ec:.4g}", max_jacobians)
+        st = newton(self.model, self.gf, opts, f" at ell_ec = {ell_ec:.4g}", max_jacobians,
+                    self._jacobian)
         self.model.update_load(self.gf.vec.FV().NumPy())  # gravity: at the state newton kept
         self.newton_stats.append(st)
         self.ell_ec = ell_ec
@@ -108,16 +113,40 @@ class MacroSolver:
         return st
 
     def _predict(self, t: float) -> None:
-        """Secant predictor in log ell_ec from the last two converged states on this mesh (the
-        current state is the last one). Without it the direct attempts of a half-decade chain
-        step failed and fell back on a continuation (docs/benchmarks.md)."""
+        """Tangent predictor in log ell_ec from the last converged state on this mesh (the
+        current state), or (``tangent`` false, or without its factorisation) the secant from
+        the last two. Without a predictor the direct attempts of a half-decade chain step
+        failed and fell back on a continuation; with the secant two of the 11-point chain's
+        did, with the tangent none (docs/benchmarks.md). Near a fold (Neumann's triangle
+        closing, chain(until_lost=True)) the tangent overshoots: there the secant is used."""
         x = self.gf.vec.FV().NumPy()
-        if len(self.converged) < 2:
+        if not self.converged:
             return
-        (t0, x0), (t1, x1) = self.converged
-        if t0 == t1 or t == t1 or x1.size != x.size or not np.array_equal(x, x1):
+        t1, x1 = self.converged[-1]
+        if t == t1 or x1.size != x.size or not np.array_equal(x, x1):
             return
-        x[:] = x1 + (x1 - x0) * ((t - t1) / (t1 - t0))
+        if self.tangent and self._jacobian and self._jacobian[0].n == x.size:
+            x[:] = x1 + (t - t1) * self._tangent(t1)
+        elif len(self.converged) == 2 and self.converged[0][0] != t1:
+            t0, x0 = self.converged[0]
+            x[:] = x1 + (x1 - x0) * ((t - t1) / (t1 - t0))
+
+    def _tangent(self, t: float) -> np.ndarray:
+        """dz/dt = -J^-1 dR/dt at the converged state (t = log ell_ec), J the last
+        factorisation of its Newton solve. R depends on t through G = gamma_LV e^-t only, and
+        affinely (eq:Echi: G/2 (I_1 - 3); a compressible substrate's (p - G)^2 / G nearly so),
+        so dR/dt = -G dR/dG is a difference in G."""
+        G, G_now = self.params.surface.gamma_LV * math.exp(-t), self.model.G.Get()
+        form, vec = self.model.form, self.gf.vec
+        mask = np.array(list(self.model.fes.FreeDofs()), dtype=bool)
+        res = vec.CreateVector()
+        r = []
+        for g in (G, 2 * G):
+            self.model.G.Set(g)
+            form.Apply(vec, res)
+            r.append(np.where(mask, res.FV().NumPy(), 0.0))
+        self.model.G.Set(G_now)   # the stiffness the caller solves at
+        return self._jacobian[0].solve(r[1] - r[0])     # -J^-1 (-G (r(2G) - r(G)) / G)
 
     def _continue(self, set_value: Callable[[float], None], t0: float, t1: float,
                   what: str) -> int:
@@ -157,6 +186,7 @@ class MacroSolver:
         backup.data = self.gf.vec
         self.ell_ec_target = ell_ec
         can_continue = self.ell_ec is not None and self.ell_ec != ell_ec
+        tangent, self.tangent = self.tangent, self.tangent and fallbacks
         try:
             return self._newton(ell_ec, DIRECT_JACOBIANS if can_continue else None).iterations
         except ConvergenceError as err:
@@ -164,6 +194,8 @@ class MacroSolver:
                 self.gf.vec.data = backup
                 raise
             first = err
+        finally:
+            self.tangent = tangent
 
         def set_ell(t: float) -> None:
             self.ell_ec_target = math.exp(t)
@@ -647,7 +679,21 @@ def chain(params: MacroParams | None = None, ell_ec_values: Sequence[float] | No
 
     for k, ell in enumerate(values):
         if k == 0 or not until_lost:
-            record(step(k, ell, time.perf_counter()))
+            t0 = time.perf_counter()
+            saved = (solver.gf.vec.FV().NumPy().copy(), solver.ell_ec, list(solver.converged))
+            try:
+                res = step(k, ell, t0)
+            except InadmissibleError:  # the tangent may lead off the branch: the secant's way
+                if k == 0 or saved[0].size != solver.gf.vec.size:
+                    raise
+                state, solver.ell_ec, solver.converged = saved
+                solver.gf.vec.FV().NumPy()[:] = state
+                solver.tangent = False
+                try:
+                    res = step(k, ell, t0)
+                finally:
+                    solver.tangent = True
+            record(res)
             continue
         target, halvings, lost = ell, 0, ell
         while True:

@@ -187,11 +187,12 @@ class BorderedSolver:
 
 
 def newton(model: MacroModel, gf: ng.GridFunction, opts: NewtonOptions, label: str = "",
-           max_jacobians: int | None = None) -> NewtonStats:
+           max_jacobians: int | None = None, keep: list | None = None) -> NewtonStats:
     """Solve the residual form of ``model`` for ``gf`` in place, from its current value.
 
     ``max_jacobians`` bounds the factorisations (the cost of an attempt that a continuation can
-    take over when it fails).
+    take over when it fails). ``keep``: a list that receives the last factorisation (a Jacobian
+    near the solution, for a tangent predictor).
 
     Newton with a backtracking line search on the Euclidean norm of the free residual, reusing
     a factorisation while it contracts by REFRESH per iteration. Converged below ``opts.tol``,
@@ -237,6 +238,8 @@ def newton(model: MacroModel, gf: ng.GridFunction, opts: NewtonOptions, label: s
                 raise ConvergenceError(f"Newton{label} did not converge with {max_jacobians} "
                                        f"Jacobians", stats.residuals)
             J = jacobian()
+            if keep is not None:
+                keep[:] = [J]
         dz = J.solve(r)
         stats.linear_solves += 1
         x0 = _numpy(gf.vec).copy()
