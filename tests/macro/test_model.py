@@ -131,6 +131,26 @@ def test_chain_warm_starts_and_softening_lowers_the_angle():
     assert ds.sizes["point"] == 3 and np.allclose(ds["theta_L_deg"], th)
 
 
+def test_tangent_predictor_against_the_secant():
+    """A warm start half a decade softer from the tangent dz/dt = -J^-1 dR/dt (MacroSolver
+    _predict) converges to the state the secant's start converges to (theta_L, r to Newton's
+    tolerance) with fewer Jacobians."""
+    out = {}
+    for tangent in (True, False):
+        sol = MacroSolver(MacroParams().with_(ell_ec=0.05, gamma_SV1=1.0, lam_inf=1.2),
+                          RefineOptions(levels=2, ell_resolution=0), NEWTON)
+        sol.tangent = tangent
+        sol.run_levels(0.05)
+        sol.step_to(0.1)  # two converged states on this mesh: the secant has its points
+        n0 = len(sol.newton_stats)
+        sol.step_to(0.3)
+        q = sol.contact_quantities()
+        out[tangent] = (q["theta_L_deg"], q["r"], sol.newton_stats[n0].jacobians)
+    (th_t, r_t, jac_t), (th_s, r_s, jac_s) = out[True], out[False]
+    assert th_t == pytest.approx(th_s, abs=1e-7) and r_t == pytest.approx(r_s, abs=1e-9)
+    assert jac_t < jac_s  # measured: 2 against 3
+
+
 def test_energy_and_vtk(tmp_path):
     res = _run(1, ell_ec=0.2)
     e = res.energy_parts
