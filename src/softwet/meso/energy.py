@@ -293,23 +293,30 @@ class MesoEnergy:
             G[:, k] += w * gpsi[k]
         return G.ravel()
 
-    def _hessian_parts(self, y: np.ndarray, par: dict) -> tuple:
+    def _grad_hess(self, y: np.ndarray, par: dict) -> list:
+        """The generated element gradient and Hessian entries at y (the costliest call of a
+        Jacobian: gradient_hessian_dilation evaluates it once for both of its parts)."""
+        loc, _ = self._locals(y)
+        return self.gen["grad_hess"](*loc, *[par[k] for k in PARAMS])
+
+    def _hessian_parts(self, y: np.ndarray, par: dict, res: list | None = None) -> tuple:
         """Gradient, element Hessians (6, 6, ne) on the dofs of nodes (e, e+1), nodal Hessians
         (9 entries, (h, xi, u) x (h, xi, u) row-major, the Winkler and hydrostatic terms) times
-        the weights."""
+        the weights. ``res``: _grad_hess(y, par) if already evaluated."""
         gen = self.gen
-        loc, z = self._locals(y)
+        _, z = self._locals(y)
         pv = [par[k] for k in PARAMS]
-        res = gen["grad_hess"](*loc, *pv)
+        res = self._grad_hess(y, par) if res is None else res
         nl = gen["nloc"]
         G = self._assemble_grad(res[:nl], z, gen["psi_grad"](*z.T, self.x, *pv))
         Ke = self._pull_back2(res[nl:])
         hp = gen["psi_hess"](*z.T, self.x, *pv)
         return G, Ke, [self.weights * h for h in hp]
 
-    def gradient_and_hessian(self, y: np.ndarray, par: dict) -> tuple[np.ndarray, np.ndarray]:
+    def gradient_and_hessian(self, y: np.ndarray, par: dict, res: list | None = None
+                             ) -> tuple[np.ndarray, np.ndarray]:
         """Gradient and Hessian in LAPACK banded storage ab[u + i - j, j] = H[i, j], (l, u) = BANDS."""
-        G, Ke, hp = self._hessian_parts(y, par)
+        G, Ke, hp = self._hessian_parts(y, par, res)
         l, u = BANDS
         ab = np.zeros((l + u + 1, self.n * NFIELD))
         ne = self.n - 1
@@ -321,7 +328,15 @@ class MesoEnergy:
             ab[u + a - b, node + b] += hp[NFIELD * a + b]
         return G, ab
 
-    def dgradient_dilation(self, y: np.ndarray, par: dict) -> np.ndarray:
+    def gradient_hessian_dilation(self, y: np.ndarray, par: dict
+                                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """gradient_and_hessian and dgradient_dilation, the generated derivatives evaluated
+        once for both (a Newton iteration's Jacobian needs all three)."""
+        res = self._grad_hess(y, par)
+        return (*self.gradient_and_hessian(y, par, res), self.dgradient_dilation(y, par, res))
+
+    def dgradient_dilation(self, y: np.ndarray, par: dict, res: list | None = None
+                           ) -> np.ndarray:
         """d/de of the gradient when the mesh is dilated, x -> (1 + e) x, at e = 0.
 
         Element part: E_e = dx phi(loc, x_a, x_b) with slopes ~ 1/dx, so d/de [dx B^T grad phi]
@@ -333,7 +348,7 @@ class MesoEnergy:
         gen = self.gen
         loc, z = self._locals(y)
         pv = [par[k] for k in PARAMS]
-        res = gen["grad_hess"](*loc, *pv)
+        res = self._grad_hess(y, par) if res is None else res
         nl = gen["nloc"]
         ge, he = res[:nl], res[nl:]
         zero = np.zeros_like(loc[0])

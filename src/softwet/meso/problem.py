@@ -131,14 +131,14 @@ class MesoProblem:
         y, a = z[: self.N], z[-1]
         mult = z[self.N: -1]
         E = self.energy_of(z)
-        G, ab = E.gradient_and_hessian(y, self.par)
+        G, ab, dG_dilation = E.gradient_hessian_dilation(y, self.par)
         rows, vals, dvals = self._constraints(z)
         m = rows.shape[0] - 1  # number of multipliers
         G = G - rows[:m].T @ mult
         R = np.concatenate([G, vals])
         B = np.zeros((self.N, self.k))
         B[:, :m] = -rows[:m].T
-        col_a = E.dgradient_dilation(y, self.par) / a
+        col_a = dG_dilation / a
         # multiplier terms: rows scale with a^d (volume) and a^2 (centre)
         col_a -= self.dimension * rows[0] / a * mult[0]
         if m > 1:
