@@ -94,6 +94,10 @@ def newton(fun: Callable[[np.ndarray], tuple[np.ndarray, Bordered]], z0: np.ndar
     st.residuals.append(r)
     tau = tau0
 
+    def floor(z: np.ndarray) -> float:
+        """The residual below which a stagnating Newton has reached round-off."""
+        return max(opts.floor * opts.tol, roundoff(z) if roundoff else 0.0)
+
     def fail(msg: str) -> None:
         st.seconds = time.perf_counter() - t0
         raise ConvergenceError(f"{what}: {msg}", st.residuals)
@@ -135,12 +139,18 @@ def newton(fun: Callable[[np.ndarray], tuple[np.ndarray, Bordered]], z0: np.ndar
                     rt, mt = _norms(Gt, scale(zt))
                     if np.isfinite(mt) and mt <= (1 - opts.armijo * alpha) * m:
                         break
+                    if alpha == 1.0 and rt > 0.5 * r and r <= floor(z):
+                        # the full Newton step does not lower a residual already at the
+                        # round-off floor: converged here (backtracking would only find a
+                        # step that lowers it by round-off, each trial a Jacobian)
+                        st.converged = True
+                        st.seconds = time.perf_counter() - t0
+                        return z, st
                 alpha /= 2
                 st.backtracks += 1
                 if alpha < opts.min_damping:
                     fail(f"line search failed (damping < {opts.min_damping:g})")
-        stagnated = rt > 0.5 * r and rt <= max(opts.floor * opts.tol,
-                                               roundoff(zt) if roundoff else 0.0)
+        stagnated = rt > 0.5 * r and rt <= floor(zt)
         z, G, J, r, m = zt, Gt, Jt, rt, mt
         st.residuals.append(r)
         if stagnated:  # Newton has reached the round-off level of the residual
