@@ -31,8 +31,8 @@ class Evaluator:
     ``out_dir`` keeps the results (``None``: a temporary directory removed by ``close``);
     ``workers`` local processes (1: this process) or ``scheduler`` (an address or a
     ``distributed.Client``, with ``security`` as in run_sweep) run them. ``computed`` and
-    ``reused`` count the sets solved now and read back; ``seconds`` their wall time. Local
-    workers stay from one batch to the next until ``close``.
+    ``reused`` count the sets solved now and read back. Local workers stay from one batch to
+    the next until ``close``.
     """
 
     def __init__(self, task: str, out_dir: str | os.PathLike[str] | None = None, *,
@@ -54,7 +54,6 @@ class Evaluator:
         # local workers kept from one batch to the next (each imports NGSolve once)
         self._pool = LocalPool(workers) if workers > 1 and scheduler is None else None
         self.computed = self.reused = 0
-        self.seconds = 0.0
 
     @property
     def kept(self) -> bool:
@@ -77,7 +76,6 @@ class Evaluator:
                            resume=True, progress=False, pool=self._pool)
         self.computed += len(report.done)
         self.reused += len(report.skipped)
-        self.seconds += report.seconds
         return [report.failed[n] if n in report.failed else report.load(n) for n in names]
 
     def close(self) -> None:
