@@ -1,13 +1,13 @@
 """Gravity in the neo-Hookean model (issue 14): its cost, side by side with Bo = 0.
 
-Run: python benchmarks/bench_gravity.py [--levels 13] [--repeats 2] [--geometry plane]
-13-level equilibria at ell_ec = 0.1 for Bo = 0, 1 and 10, the runs alternating (a shared
+Run: python benchmarks/bench_gravity.py [--levels 13] [--repeats 2] [--geometry plane] [--ell-ec 0.1]
+13-level equilibria at ell_ec = 0.1 (default) for Bo = 0, 1 and 10, the runs alternating (a shared
 machine's load then falls on all of them); the best wall time of each, its ratio to Bo = 0 (the
 number to compare: target < 1.3), the Newton iterations and factorisations, and the time spent
 in the drop-shape solver (macro/drop.py, called at every residual and Jacobian). Prints a
 markdown table for docs/macro.md (Gravity).
 
-``--model meso``: the mesoscopic model's equilibria at ell_ec = 0.1 instead (docs/meso.md,
+``--model meso``: the mesoscopic model's equilibria instead (docs/meso.md,
 Gravity, "Cost"): CPU time (process_time), the minimum of ``--repeats`` interleaved runs after
 one warm-up per geometry (which generates the symbolic energy), the Newton iterations and the
 time of the liquid angle's Young-Laplace fit.
@@ -49,7 +49,8 @@ class DropTimer:
         return out
 
 
-def side_by_side(geometry: str, levels: int, repeats: int, bonds=(0.0, 1.0, 10.0)) -> None:
+def side_by_side(geometry: str, levels: int, repeats: int, bonds=(0.0, 1.0, 10.0),
+                 ell_ec: float = 0.1) -> None:
     timer = DropTimer()
     ro = RefineOptions(levels=levels)
     best: dict[float, float] = {}
@@ -59,12 +60,12 @@ def side_by_side(geometry: str, levels: int, repeats: int, bonds=(0.0, 1.0, 10.0
         for bo in bonds:
             timer.reset()
             t, c = time.perf_counter(), time.process_time()
-            last[bo] = equilibrium(ell_ec=0.1, bond=bo, geometry=geometry, refine_opts=ro)
+            last[bo] = equilibrium(ell_ec=ell_ec, bond=bo, geometry=geometry, refine_opts=ro)
             best[bo] = min(best.get(bo, math.inf), time.perf_counter() - t)
             # CPU time of this process (all its threads): less sensitive to other jobs
             cpu[bo] = min(cpu.get(bo, math.inf), time.process_time() - c)
             drop[bo] = timer.reset()
-    print(f"\n## gravity, {geometry}, {levels} levels, ell_ec = 0.1 (best of {repeats}, "
+    print(f"\n## gravity, {geometry}, {levels} levels, ell_ec = {ell_ec:g} (best of {repeats}, "
           f"alternating)\n")
     print("| Bo | s | ratio | CPU s | CPU ratio | dofs | Newton its | Jacobians | drop solves | "
           "drop s | theta_L [deg] | apex height [R] | volume | ridge height [R] |\n|" + "---|" * 14)
@@ -88,7 +89,8 @@ def side_by_side(geometry: str, levels: int, repeats: int, bonds=(0.0, 1.0, 10.0
               f"quadrature of the P2 surface, as at Bo > 0): {r0.volume / exact - 1:+.2e}")
 
 
-def meso_side_by_side(geometry: str, repeats: int, bonds=(0.0, 1.0, 10.0)) -> None:
+def meso_side_by_side(geometry: str, repeats: int, bonds=(0.0, 1.0, 10.0),
+                      ell_ec: float = 0.1) -> None:
     from softwet.analysis import sessile
     from softwet.meso import equilibrium as meso_equilibrium
 
@@ -104,7 +106,7 @@ def meso_side_by_side(geometry: str, repeats: int, bonds=(0.0, 1.0, 10.0)) -> No
 
     sessile.fit_sessile = timed_fit
     try:
-        meso_equilibrium(ell_ec=0.1, bond=bonds[0], geometry=geometry)  # the symbolic energy
+        meso_equilibrium(ell_ec=ell_ec, bond=bonds[0], geometry=geometry)  # the symbolic energy
         cpu: dict[float, float] = {}
         fits: dict[float, float] = {}
         last = {}
@@ -112,13 +114,14 @@ def meso_side_by_side(geometry: str, repeats: int, bonds=(0.0, 1.0, 10.0)) -> No
             for bo in bonds:
                 fit_s[0] = 0.0
                 c = time.process_time()
-                last[bo] = meso_equilibrium(ell_ec=0.1, bond=bo, geometry=geometry)
+                last[bo] = meso_equilibrium(ell_ec=ell_ec, bond=bo, geometry=geometry)
                 dt = time.process_time() - c
                 if dt < cpu.get(bo, math.inf):
                     cpu[bo], fits[bo] = dt, fit_s[0]
     finally:
         sessile.fit_sessile = fit
-    print(f"\n## meso gravity, {geometry}, ell_ec = 0.1 (CPU, min of {repeats}, alternating)\n")
+    print(f"\n## meso gravity, {geometry}, ell_ec = {ell_ec:g} (CPU, min of {repeats}, "
+          "alternating)\n")
     print("| Bo | CPU s | ratio | Newton its | fit s | nodes | theta_L [deg] |\n|" + "---|" * 7)
     for bo, r in last.items():
         print(f"| {bo:g} | {cpu[bo]:.3f} | {cpu[bo] / cpu[bonds[0]]:.2f} | "
@@ -133,14 +136,17 @@ def main() -> None:
     ap.add_argument("--bonds", type=float, nargs="+", default=[0.0, 1.0, 10.0],
                     help="Bond numbers (the first is the reference of the ratios)")
     ap.add_argument("--model", choices=("macro", "meso"), default="macro")
+    ap.add_argument("--ell-ec", type=float, nargs="+", default=[0.1],
+                    help="softnesses gamma_LV / (G R), one table each")
     a = ap.parse_args()
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, load "
           f"{os.getloadavg()[0]:.1f} (shared: compare the ratios, not the seconds)")
     for g in (("plane", "axisymmetric") if a.geometry == "both" else (a.geometry,)):
-        if a.model == "meso":
-            meso_side_by_side(g, a.repeats, tuple(a.bonds))
-        else:
-            side_by_side(g, a.levels, a.repeats, tuple(a.bonds))
+        for ell_ec in a.ell_ec:
+            if a.model == "meso":
+                meso_side_by_side(g, a.repeats, tuple(a.bonds), ell_ec)
+            else:
+                side_by_side(g, a.levels, a.repeats, tuple(a.bonds), ell_ec)
 
 
 if __name__ == "__main__":

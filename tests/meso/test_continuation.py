@@ -90,12 +90,17 @@ def test_a_steep_drop_follows_the_whole_softness_range():
 def test_a_branch_ends_where_the_states_become_inadmissible():
     """gamma_SV^1 growing at lam_inf = 1.3: the wet side, stretched beyond lam_inf, becomes
     completely wet (|cos theta_Y(lam)| >= 1) near gamma_SV^1 = 1.2, and the branch stops there
-    by name instead of running into meaningless states."""
+    by name instead of running into meaningless states: the refused point is the step after the
+    last one returned (at most max_step = 1.7 / 9 further)."""
+    import re
+
     from softwet.physics import SurfaceEnergies
 
     ds = branch(param="gamma_SV1", start=0.3, stop=2.0, lam_inf=1.3, min_points=10)
     assert "edge of the admissible states" in ds.attrs["stopped"]
-    assert 1.0 < ds["gamma_SV1"].values[-1] < 1.3
+    g_last = ds["gamma_SV1"].values[-1]
+    g_refused = float(re.search(r"gamma_SV1 = ([0-9.]+)", ds.attrs["stopped"]).group(1))
+    assert 0.9 < g_last < g_refused <= g_last + 1.7 / 9 + 1e-3 < 1.3
     for g1, lam in zip(ds["gamma_SV1"].values, ds["lam_max"].values, strict=True):
         s = SurfaceEnergies(gamma_SV1=g1, lam_inf=1.3)
         assert abs(s.cos_theta_Y(lam)) < 1  # every point returned is admissible

@@ -177,7 +177,8 @@ def follow(family: Callable[[float], Any], z: np.ndarray, t0: float, t1: float, 
                 frac = (t1 - t) / (tp - t)
                 zn, st = newton(pr.residual_jacobian, z + frac * ds * tau[0], pr.scale,
                                 pr.admissible, solver, what="landing Newton",
-                                roundoff=getattr(pr, "roundoff", None))
+                                roundoff=getattr(pr, "roundoff", None),
+                                residual=getattr(pr, "residual", None))
                 it, tn = st.iterations, t1
             else:
                 zn, tn, it = _correct(family, name, zp, tp, tau, solver, opts.max_corrector)

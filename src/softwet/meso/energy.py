@@ -92,12 +92,22 @@ def _densities(long_wave: bool, geom: Geometry, potential: str) -> tuple[dict, d
     return parts, nodal
 
 
+def _shaped(r: Any, shape: tuple) -> np.ndarray:
+    """A generated entry as a float array of ``shape``. Most already are one; np.broadcast_to
+    on every entry cost a fifth of a Jacobian, np.full is cheaper for the constants."""
+    if isinstance(r, np.ndarray) and r.shape == shape and r.dtype == float:
+        return r
+    if np.ndim(r) == 0:
+        return np.full(shape, r, dtype=float)
+    return np.broadcast_to(np.asarray(r, dtype=float), shape)
+
+
 def _vectorise(fun):
     def call(*args):
         shape = np.broadcast(*args[:3]).shape
         # trial states of a line search may leave the domain (lam <= 0): NaNs are caught upstream
         with np.errstate(invalid="ignore", divide="ignore"):
-            return [np.broadcast_to(np.asarray(r, dtype=float), shape) for r in fun(*args)]
+            return [_shaped(r, shape) for r in fun(*args)]
     return call
 
 

@@ -65,7 +65,7 @@ def solve(problem: MesoProblem, z0: np.ndarray, solver: NewtonOptions,
     opts = solver if fallback else replace(solver, max_iter=min(solver.max_iter, ATTEMPT_ITER))
     try:
         z, st = newton(problem.residual_jacobian, z0, problem.scale, problem.admissible, opts,
-                       roundoff=problem.roundoff)
+                       roundoff=problem.roundoff, residual=problem.residual)
     except ConvergenceError as first:
         if not fallback:
             raise
@@ -235,7 +235,16 @@ def resolve(state: State, params: MesoParams, mesh: MeshOptions, solver: NewtonO
     if dt is not None:
         _, J = old.residual_jacobian(state.z)
         zp = z0 - dt * J.solve(old.dresidual(state.z, name))
-        z0 = zp if new.admissible(zp) else z0
+        if new.admissible(zp):
+            z0 = zp
+            if abs(zp[-1] - 1) > mesh.max_dilation / 2:
+                # the step leaves the mesh's dilation tolerance: remesh at the prediction, so
+                # that this Newton absorbs the interpolation instead of a remesh's own Newton
+                moved = new
+                new = make_problem(params, zp[-1] * abs(old.X[old.i_pin]), mesh,
+                                   front_slope(moved, zp, mesh), profile_of(moved, zp),
+                                   float(zp[old.N]))
+                z0 = new.interpolate(moved, zp)
     z, st = solve(new, z0, solver, NewtonStats(), fallback)
     st_all = NewtonStats()
     st_all.merge(state.stats)

@@ -127,15 +127,25 @@ class MesoProblem:
         da.append(0.0)
         return rows, np.array(vals), np.array(da)
 
+    def _residual(self, z: np.ndarray, G: np.ndarray, rows: np.ndarray, vals: np.ndarray
+                  ) -> np.ndarray:
+        """The residual from the energy's gradient G and the constraints: the multipliers'
+        terms, the constraint values and the Dirichlet rows u = u'_inf a X at the ends."""
+        mult = z[self.N: -1]
+        R = np.concatenate([G - rows[: mult.size].T @ mult, vals])
+        du = self.params.surface.du_inf
+        for i, Xd in zip(self.dirichlet, self.X[[0, -1]], strict=True):
+            R[i] = z[i] - du * z[-1] * Xd
+        return R
+
     def residual_jacobian(self, z: np.ndarray) -> tuple[np.ndarray, Bordered]:
         y, a = z[: self.N], z[-1]
         mult = z[self.N: -1]
         E = self.energy_of(z)
         G, ab, dG_dilation = E.gradient_hessian_dilation(y, self.par)
         rows, vals, dvals = self._constraints(z)
+        R = self._residual(z, G, rows, vals)
         m = rows.shape[0] - 1  # number of multipliers
-        G = G - rows[:m].T @ mult
-        R = np.concatenate([G, vals])
         B = np.zeros((self.N, self.k))
         B[:, :m] = -rows[:m].T
         col_a = dG_dilation / a
@@ -147,7 +157,6 @@ class MesoProblem:
         l, u = BANDS
         du = self.params.surface.du_inf
         for i, Xd in zip(self.dirichlet, self.X[[0, -1]], strict=True):
-            R[i] = y[i] - du * a * Xd
             B[i] = 0.0
             B[i, -1] = -du * Xd
             j = np.arange(max(0, i - l), min(self.N, i + u + 1))
@@ -158,7 +167,10 @@ class MesoProblem:
         return R, Bordered(ab, BANDS, B, rows, D)
 
     def residual(self, z: np.ndarray) -> np.ndarray:
-        return self.residual_jacobian(z)[0]
+        """The residual alone: the energy's gradient without its Hessian (a few times cheaper;
+        the trial states of a line search need no more)."""
+        rows, vals, _ = self._constraints(z)
+        return self._residual(z, self.energy_of(z).gradient(z[: self.N], self.par), rows, vals)
 
     def scale(self, z: np.ndarray) -> np.ndarray:
         """Residual scaling: pointwise variations dF/dy_i / w_i in units of gamma_LV, Dirichlet

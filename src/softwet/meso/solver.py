@@ -71,7 +71,8 @@ def _norms(R: np.ndarray, scale: np.ndarray) -> tuple[float, float]:
 def newton(fun: Callable[[np.ndarray], tuple[np.ndarray, Bordered]], z0: np.ndarray,
            scale: Callable[[np.ndarray], np.ndarray], admissible: Callable[[np.ndarray], bool],
            opts: NewtonOptions, what: str = "Newton", mass: np.ndarray | None = None,
-           tau0: float = 0.0, roundoff: Callable[[np.ndarray], float] | None = None
+           tau0: float = 0.0, roundoff: Callable[[np.ndarray], float] | None = None,
+           residual: Callable[[np.ndarray], np.ndarray] | None = None
            ) -> tuple[np.ndarray, NewtonStats]:
     """Damped Newton; raises ConvergenceError (with the residual history) on failure.
 
@@ -85,6 +86,10 @@ def newton(fun: Callable[[np.ndarray], tuple[np.ndarray, Bordered]], z0: np.ndar
     Jacobian gets ``mass / tau`` added to its diagonal (an implicit gradient-flow step of
     pseudo-time tau), and tau grows with the residual decrease (switched evolution relaxation)
     until the iteration is plain Newton.
+
+    ``residual(z)``, the residual alone where it is cheaper than ``fun``, evaluates the trial
+    states that are likely rejected (the damped ones, and the full step after an iteration
+    that needed damping); the accepted one then gets its Jacobian from ``fun``.
     """
     t0 = time.perf_counter()
     st = NewtonStats()
@@ -93,6 +98,7 @@ def newton(fun: Callable[[np.ndarray], tuple[np.ndarray, Bordered]], z0: np.ndar
     r, m = _norms(G, scale(z))
     st.residuals.append(r)
     tau = tau0
+    backtracked = False  # the last iteration's line search needed damping
 
     def floor(z: np.ndarray) -> float:
         """The residual below which a stagnating Newton has reached round-off."""
@@ -131,18 +137,22 @@ def newton(fun: Callable[[np.ndarray], tuple[np.ndarray, Bordered]], z0: np.ndar
         else:
             dz = -J.solve(G)
             st.linear_solves += 1
-            alpha = 1.0
+            alpha, backtracks = 1.0, st.backtracks
             while True:
                 zt = z + alpha * dz
                 if admissible(zt):
-                    Gt, Jt = fun(zt)
+                    damped = residual is not None and (alpha < 1.0 or backtracked)
+                    Gt, Jt = (residual(zt), None) if damped else fun(zt)
                     rt, mt = _norms(Gt, scale(zt))
                     if np.isfinite(mt) and mt <= (1 - opts.armijo * alpha) * m:
+                        if damped:
+                            Gt, Jt = fun(zt)
+                            rt, mt = _norms(Gt, scale(zt))
                         break
                     if alpha == 1.0 and rt > 0.5 * r and r <= floor(z):
                         # the full Newton step does not lower a residual already at the
                         # round-off floor: converged here (backtracking would only find a
-                        # step that lowers it by round-off, each trial a Jacobian)
+                        # step that lowers it by round-off)
                         st.converged = True
                         st.seconds = time.perf_counter() - t0
                         return z, st
@@ -150,6 +160,7 @@ def newton(fun: Callable[[np.ndarray], tuple[np.ndarray, Bordered]], z0: np.ndar
                 st.backtracks += 1
                 if alpha < opts.min_damping:
                     fail(f"line search failed (damping < {opts.min_damping:g})")
+            backtracked = st.backtracks > backtracks
         stagnated = rt > 0.5 * r and rt <= floor(zt)
         z, G, J, r, m = zt, Gt, Jt, rt, mt
         st.residuals.append(r)
