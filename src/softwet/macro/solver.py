@@ -49,12 +49,16 @@ class Pardiso:
     Jacobian, the solves (33). pypardiso's own ``factorize``/``solve`` redo the analysis each
     time and copy and compare the matrix at every solve, which costs as much as the solve.
 
-    Real unsymmetric (mtype 11) with scaling and maximum weighted matching, which moves large
-    entries onto the diagonal before the ordering: the zero pressure block needs it. The
-    structurally symmetric variant (mtype 1, no matching) analyses 4x faster, but its solves
-    are too inexact near the round-off floor of stiff substrates (ell_ec <~ 1e-2): Newton
-    stalls, and its inexact steps leave states from which even exact Newton steps need heavy
-    damping (measured; docs/benchmarks.md).
+    Real unsymmetric (mtype 11) with scaling. A pattern is first analysed without the maximum
+    weighted matching: the ordering then keeps the matrix's structural symmetry, and analysis
+    and factorisation take a third and a half of the time with matching (53k dofs). Where the
+    factorisation has to perturb pivots (the zero pressure block of the Taylor-Hood pair on
+    stiff substrates, ell_ec <~ 1e-2: 249 of 36k at ell_ec = 1e-3, and a relative residual
+    of 6e-2 instead of 7e-8), the pattern is analysed again with the matching, which moves
+    large entries onto the diagonal before the ordering, and factorised again (measured;
+    docs/benchmarks.md). Perturbed solves are never used: near the round-off floor of stiff
+    substrates Newton would stall on them. The next, larger patterns (the refined levels of the
+    same solve) start with the matching; a smaller one (a new start mesh) without again.
     """
 
     def __init__(self) -> None:
@@ -66,9 +70,10 @@ class Pardiso:
         iparm[7] = 0     # no iterative refinement: it does not lower the residual of these
         #                  ill-conditioned systems (~4e-9 relative either way), and triples a solve
         iparm[9] = 13    # pivot perturbation 1e-13 (MKL's default for unsymmetric matrices)
-        iparm[10] = iparm[12] = 1  # scaling and weighted matching (idem)
+        iparm[10] = 1    # scaling; weighted matching (iparm[12]) where needed: factorize
         self.ia = self.ja = None
         self.K: sps.csr_matrix | None = None
+        self.matching = False  # the last pattern needed the matching
 
     def _call(self, phase: int, b: np.ndarray) -> np.ndarray:
         h = self.handle
@@ -99,10 +104,17 @@ class Pardiso:
         empty = np.zeros((K.shape[0], 1))
         if new and self.ia is not None:
             self._call(-1, empty)                         # release the old pattern's memory
+            self.matching = self.matching and K.shape[0] >= self.ia.size - 1
         self.K, self.ia, self.ja = K, ia, ja
         if new:
+            self.handle.iparm[12] = int(self.matching)
             self._call(11, empty)
         self._call(22, empty)
+        if self.handle.iparm[13] > 0 and not self.handle.iparm[12]:  # perturbed pivots
+            self.matching = True
+            self.handle.iparm[12] = 1
+            self._call(11, empty)
+            self._call(22, empty)
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         return np.ascontiguousarray(self._call(33, np.asfortranarray(b)))
