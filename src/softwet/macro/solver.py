@@ -7,10 +7,10 @@ alone and the scalars are eliminated through their small Schur complement: J = [
 
 The linear algebra works on the assembled matrix as scipy CSR arrays (views of NGSolve's), from
 which scipy's indexing takes the blocks K, B, C, D. K is factorised by MKL PARDISO (pypardiso)
-as an unsymmetric matrix (the follower pressure) with weighted matching (the pressure block of
-the Taylor-Hood pair is zero; class Pardiso). PARDISO is several times faster than UMFPACK here
-(docs/benchmarks.md). Where pypardiso is not installed (it needs MKL: x86_64 only), NGSolve's
-UMFPACK is used.
+as an unsymmetric matrix (the follower pressure), with weighted matching where pivots would
+otherwise be perturbed (the pressure block of the Taylor-Hood pair is zero; class Pardiso).
+PARDISO is several times faster than UMFPACK here (docs/benchmarks.md). Where pypardiso is not
+installed (it needs MKL: x86_64 only), NGSolve's UMFPACK is used.
 
 Newton reuses a factorisation while it contracts fast (the chord method, as SUNDIALS KINSOL
 does): the Jacobian is refreshed only when an iteration reduces the residual by less than
@@ -21,6 +21,7 @@ level, one factorisation per level is typical.
 from __future__ import annotations
 
 import ctypes
+import math
 import time
 
 import ngsolve as ng
@@ -57,8 +58,9 @@ class Pardiso:
     of 6e-2 instead of 7e-8), the pattern is analysed again with the matching, which moves
     large entries onto the diagonal before the ordering, and factorised again (measured;
     docs/benchmarks.md). Perturbed solves are never used: near the round-off floor of stiff
-    substrates Newton would stall on them. The next, larger patterns (the refined levels of the
-    same solve) start with the matching; a smaller one (a new start mesh) without again.
+    substrates Newton would stall on them. Whether a stiffness needed it is remembered: a new
+    pattern at a shear modulus G at least that stiff starts with the matching (the refined
+    levels of a stiff solve), a softer one or a smaller pattern (a new start mesh) without.
     """
 
     def __init__(self) -> None:
@@ -73,7 +75,7 @@ class Pardiso:
         iparm[10] = 1    # scaling; weighted matching (iparm[12]) where needed: factorize
         self.ia = self.ja = None
         self.K: sps.csr_matrix | None = None
-        self.matching = False  # the last pattern needed the matching
+        self.G_matching = math.inf  # the softest G whose factorisation needed the matching
 
     def _call(self, phase: int, b: np.ndarray) -> np.ndarray:
         h = self.handle
@@ -95,23 +97,25 @@ class Pardiso:
             raise ConvergenceError(f"PARDISO failed in phase {phase} with error {err.value}", [])
         return x
 
-    def factorize(self, K: sps.csr_matrix) -> None:
-        """Factorise K; the analysis is redone only when K's sparsity pattern is new (a Newton
-        iteration or a chain's next point on the same mesh keeps it)."""
+    def factorize(self, K: sps.csr_matrix, G: float = math.inf) -> None:
+        """Factorise K, the Jacobian at the shear modulus G; the analysis is redone only when
+        K's sparsity pattern is new (a Newton iteration or a chain's next point on the same
+        mesh keeps it)."""
         ia = (K.indptr + 1).astype(np.int32)              # PARDISO counts from 1
         ja = (K.indices + 1).astype(np.int32)
         new = self.ia is None or not (np.array_equal(ia, self.ia) and np.array_equal(ja, self.ja))
         empty = np.zeros((K.shape[0], 1))
         if new and self.ia is not None:
             self._call(-1, empty)                         # release the old pattern's memory
-            self.matching = self.matching and K.shape[0] >= self.ia.size - 1
+            if K.shape[0] < self.ia.size - 1:
+                self.G_matching = math.inf
         self.K, self.ia, self.ja = K, ia, ja
         if new:
-            self.handle.iparm[12] = int(self.matching)
+            self.handle.iparm[12] = int(G >= self.G_matching)
             self._call(11, empty)
         self._call(22, empty)
         if self.handle.iparm[13] > 0 and not self.handle.iparm[12]:  # perturbed pivots
-            self.matching = True
+            self.G_matching = min(self.G_matching, G)
             self.handle.iparm[12] = 1
             self._call(11, empty)
             self._call(22, empty)
@@ -148,7 +152,8 @@ class BorderedSolver:
     """
 
     def __init__(self, A: sps.csr_matrix, free: np.ndarray, nums: np.ndarray,
-                 mat: ng.BaseMatrix | None = None, free_bits: ng.BitArray | None = None) -> None:
+                 mat: ng.BaseMatrix | None = None, free_bits: ng.BitArray | None = None,
+                 G: float = math.inf) -> None:
         is_num = np.zeros(A.shape[0], bool)
         is_num[nums] = True
         self.bulk = np.flatnonzero(free & ~is_num)
@@ -160,8 +165,8 @@ class BorderedSolver:
         self.C = scal[:, self.bulk].toarray()
         self.D = scal[:, nums].toarray()
         if pypardiso is not None:
-            self._lu = _pardiso()
-            self._lu.factorize(self.K)
+            self._lu, self.G = _pardiso(), G
+            self._lu.factorize(self.K, G)
         else:  # NGSolve's UMFPACK on the free non-scalar dofs
             bits = ng.BitArray(free_bits)
             for k in nums:
@@ -176,7 +181,7 @@ class BorderedSolver:
     def _solve_K(self, rhs: np.ndarray) -> np.ndarray:
         if pypardiso is not None:
             if self._lu.K is not self.K:  # the process's PARDISO has factorised another matrix since
-                self._lu.factorize(self.K)
+                self._lu.factorize(self.K, self.G)
             return self._lu.solve(rhs)
         out = np.empty_like(rhs)
         v, x = self._mat.CreateColVector(), self._mat.CreateColVector()
@@ -236,7 +241,7 @@ def newton(model: MacroModel, gf: ng.GridFunction, opts: NewtonOptions, label: s
         model.update_load(_numpy(gf.vec))   # the state has a drop shape: it was accepted
         a.AssembleLinearization(gf.vec)
         stats.jacobians += 1
-        return BorderedSolver(csr(a.mat), mask, nums, a.mat, free)
+        return BorderedSolver(csr(a.mat), mask, nums, a.mat, free, model.G.Get())
 
     r, rn = residual(gf.vec)
     stats.residuals.append(rn)
