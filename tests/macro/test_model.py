@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from softwet.errors import ConvergenceError, ParameterError
-from softwet.macro import NEWTON, MacroParams, RefineOptions, chain, equilibrium
+from softwet.macro import NEWTON, MacroParams, RefineOptions, chain, equilibrium, solver
 from softwet.macro.equilibria import MacroSolver
 from softwet.macro.linear import drop_surface_displacement
 from softwet.macro.mesh import contact_neighbours, structured_mesh, top_nodes
@@ -239,3 +239,22 @@ def test_constant_surface_energies_limit_the_depth_with_a_warning():
                           refine_opts=RefineOptions(levels=8, ell_resolution=0))
     assert res.theta_L_deg == pytest.approx(30.0) and 0 < len(res.levels) - 1 < 8
     assert "singular" in res.to_xarray().attrs["warnings"]
+
+
+@pytest.mark.skipif(solver.pypardiso is None, reason="PARDISO (pypardiso) is not installed here")
+def test_pardiso_takes_the_weighted_matching_only_where_pivots_are_perturbed():
+    """A stiff substrate's zero pressure block needs the matching (without it 249 of 36k pivots
+    are perturbed at ell_ec = 1e-3 and a solve's residual is 6e-2): its factorisations use it
+    and stay accurate; a soft one, on a new start mesh, goes without it again."""
+    rng = np.random.default_rng(0)
+    for ell_ec, matching in ((1e-3, True), (0.1, False), (1e-3, True)):
+        res = equilibrium(ell_ec=ell_ec, gamma_SV1=1.0, lam_inf=1.2,
+                          refine_opts=RefineOptions(levels=2))
+        lu = solver._pardiso()
+        assert bool(lu.handle.iparm[12]) == matching
+        # remembered by stiffness (gamma_LV = 1: G = 1 / ell_ec)
+        assert lu.G_matching <= 1 / ell_ec if matching else lu.G_matching == math.inf
+        J = res._solver._jacobian[0]
+        b = rng.standard_normal(J.K.shape[0])
+        x = J._solve_K(b)
+        assert np.linalg.norm(J.K @ x - b) <= 1e-6 * np.linalg.norm(b)

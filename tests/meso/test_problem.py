@@ -210,3 +210,13 @@ def test_problem_jacobian_solve_is_newton_step():
     pr, z = build("asym_prestretch", False)
     R, J = pr.residual_jacobian(z)
     np.testing.assert_allclose(dense(J) @ J.solve(R), R, rtol=0, atol=1e-9 * np.max(np.abs(R)))
+
+
+@pytest.mark.parametrize("name, symmetric", CASES, ids=IDS)
+def test_the_residual_alone_is_the_jacobians_residual(name, symmetric):
+    """MesoProblem.residual (the gradient without the Hessian, for line-search trials) and
+    residual_jacobian give the same residual to round-off."""
+    pr, z = build(name, symmetric)
+    R, _ = pr.residual_jacobian(z)
+    s = pr.scale(z)
+    assert np.max(np.abs(s * (pr.residual(z) - R))) <= 1e-12 * np.max(np.abs(s * R))
