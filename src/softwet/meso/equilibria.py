@@ -74,7 +74,7 @@ def solve(problem: MesoProblem, z0: np.ndarray, solver: NewtonOptions,
         opts = replace(solver, max_iter=max(200, solver.max_iter))
         z, st = newton(problem.residual_jacobian, z0, problem.scale, problem.admissible, opts,
                        what="pseudo-transient Newton", mass=mass, tau0=1e-3,
-                       roundoff=problem.roundoff)
+                       roundoff=problem.roundoff, residual=problem.residual)
     stats.merge(st)
     return z, stats
 
