@@ -9,7 +9,12 @@ model: the Euclidean norm of the finite-element residual) and has its own defaul
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
+
+from threadpoolctl import ThreadpoolController
 
 from softwet.parameters import check, param
 
@@ -58,3 +63,20 @@ class NewtonStats:
                 "seconds": self.seconds,
                 "converged": self.converged,
                 "final_residual": self.residuals[-1] if self.residuals else float("nan")}
+
+
+_OPENBLAS: list[ThreadpoolController] = []
+
+
+def serial_openblas(func: Callable) -> Callable:
+    """Run ``func`` with OpenBLAS (numpy's, scipy's, NGSolve's) on one thread. The solvers'
+    dense products are small (the bordered columns, the banded LAPACK of the dynamics), and
+    OpenBLAS's idle threads spin after each on the cores that the next step needs (NGSolve's
+    assembly, PARDISO, the element loops); measured: docs/benchmarks.md."""
+    @functools.wraps(func)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        if not _OPENBLAS:  # made at the first solve, when the libraries are loaded
+            _OPENBLAS.append(ThreadpoolController().select(internal_api="openblas"))
+        with _OPENBLAS[0].limit(limits=1):
+            return func(*args, **kwargs)
+    return wrapper

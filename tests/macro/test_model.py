@@ -258,3 +258,25 @@ def test_pardiso_takes_the_weighted_matching_only_where_pivots_are_perturbed():
         b = rng.standard_normal(J.K.shape[0])
         x = J._solve_K(b)
         assert np.linalg.norm(J.K @ x - b) <= 1e-6 * np.linalg.norm(b)
+
+
+def test_newton_runs_openblas_serially_and_assembles_on_the_sweep_workers_share(monkeypatch):
+    """OpenBLAS runs on one thread inside Newton and gets its threads back after; the task
+    manager of an assembly takes the threads MKL_NUM_THREADS gives a sweep worker."""
+    from threadpoolctl import threadpool_info
+
+    from softwet.macro.model import parallel
+    from softwet.solvers import serial_openblas
+
+    def openblas_threads() -> set[int]:
+        return {i["num_threads"] for i in threadpool_info() if i["internal_api"] == "openblas"}
+
+    before = openblas_threads()
+    inside = serial_openblas(openblas_threads)()
+    assert inside == {1} and openblas_threads() == before
+    monkeypatch.setenv("MKL_NUM_THREADS", "1")
+    with parallel():
+        assert ng.GetNumThreads() == 1
+    monkeypatch.setenv("MKL_NUM_THREADS", "2")
+    with parallel():
+        assert ng.GetNumThreads() == 2

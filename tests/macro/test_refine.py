@@ -13,7 +13,7 @@ from softwet.io.netcdf import read_netcdf, write_netcdf
 from softwet.macro import RefineOptions, equilibrium
 from softwet.macro.mesh import contact_neighbours
 from softwet.macro.model import NUMBERS
-from softwet.macro.refine import embed, h1_embed
+from softwet.macro.refine import element_sums, embed, h1_embed
 
 
 def test_embedding_equals_interpolation_on_a_refined_mesh():
@@ -28,6 +28,23 @@ def test_embedding_equals_interpolation_on_a_refined_mesh():
         sol.gf3.components[2 + k].vec[0] = sol.gf.components[2 + k].vec[0]
     ref = sol.gf3.vec.FV().NumPy()
     assert np.max(np.abs(mine - ref)) < 1e-10 * np.max(np.abs(ref))
+
+
+def test_element_sums_add_each_elements_dofs_of_the_enriched_space():
+    """The pattern of the mixed form against the piecewise constants is the element-dof
+    incidence: the same sums as the dofs NGSolve lists for each element."""
+    import ngsolve as ng
+
+    res = equilibrium(ell_ec=0.3, gamma_SV1=1.0, lam_inf=1.2,
+                      refine_opts=RefineOptions(levels=2, ell_resolution=0))
+    sol = res._solver
+    fes, mesh = sol.enriched.fes, sol.model.mesh
+    values = np.random.default_rng(1).random(fes.ndof)
+    values[sol.enriched.number_dofs()] = 0.0    # the numbers live on the surface only
+    listed = [[d for d in fes.GetDofNrs(el) if d >= 0] for el in mesh.Elements(ng.VOL)]
+    ref = np.array([values[d].sum() for d in listed])
+    assert min(len(d) for d in listed) == 2 * 10 + 6    # P3 displacement, P2 pressure
+    assert np.max(np.abs(element_sums(fes, mesh, values) - ref)) < 1e-12 * ref.max()
 
 
 def test_h1_embed_refuses_spaces_that_do_not_match():

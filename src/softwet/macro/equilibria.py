@@ -137,13 +137,13 @@ class MacroSolver:
         affinely (eq:Echi: G/2 (I_1 - 3); a compressible substrate's (p - G)^2 / G nearly so),
         so dR/dt = -G dR/dG is a difference in G."""
         G, G_now = self.params.surface.gamma_LV * math.exp(-t), self.model.G.Get()
-        form, vec = self.model.form, self.gf.vec
+        vec = self.gf.vec
         mask = np.array(list(self.model.fes.FreeDofs()), dtype=bool)
         res = vec.CreateVector()
         r = []
         for g in (G, 2 * G):
             self.model.G.Set(g)
-            form.Apply(vec, res)
+            self.model.apply(vec, res)
             r.append(np.where(mask, res.FV().NumPy(), 0.0))
         self.model.G.Set(G_now)   # the stiffness the caller solves at
         return self._jacobian[0].solve(r[1] - r[0])     # -J^-1 (-G (r(2G) - r(G)) / G)

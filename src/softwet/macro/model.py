@@ -17,6 +17,7 @@ length d (s = distance from the contact line), which integrates 1 and s^1 to 1 a
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 from typing import Any
 
@@ -32,6 +33,22 @@ from softwet.physics.surface import gamma, mu
 NUMBERS = ("theta", "r", "a_i", "b_i", "a_o", "b_o")
 #: the scalar unknown added by gravity (bond > 0): the contact-line height y_cl = U_y(R, 0)
 GRAVITY_NUMBERS = ("y_cl",)
+
+
+def parallel() -> ng.TaskManager:
+    """NGSolve's task manager for an assembly: it halves a residual or a linearisation on two
+    cores (docs/benchmarks.md). Entered per call, not around a whole solve: its idle threads
+    would compete with PARDISO's. MKL_NUM_THREADS, where set (a sweep worker sharing the cores:
+    softwet.sweep.pool), bounds the threads of both."""
+    n = os.environ.get("MKL_NUM_THREADS", "")
+    n = int(n) if n.isdigit() and int(n) > 0 else os.cpu_count() or 1
+    if _THREADS[0] != n:
+        ng.SetNumThreads(n)
+        _THREADS[0] = n
+    return ng.TaskManager()
+
+
+_THREADS = [0]
 
 
 def surface_tangent(u: Any) -> Any:
@@ -202,6 +219,17 @@ class MacroModel:
         a += (m * (mu(lam_o, self.gamma_SV1) - mu(lam_i, s.gamma_SL1))
               + (1 - m) * (th - self.theta0)) * tth * clR
         self.form = a
+
+    # -- evaluation (the forms on the process's cores) ------------------------------------------
+    def apply(self, vec: ng.BaseVector, res: ng.BaseVector) -> None:
+        """res := the residual at the state vec."""
+        with parallel():
+            self.form.Apply(vec, res)
+
+    def linearize(self, vec: ng.BaseVector) -> None:
+        """form.mat := the Jacobian at the state vec."""
+        with parallel():
+            self.form.AssembleLinearization(vec)
 
     # -- bookkeeping ---------------------------------------------------------------------------
     @property

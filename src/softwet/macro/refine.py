@@ -12,10 +12,11 @@ from __future__ import annotations
 
 import ngsolve as ng
 import numpy as np
+import scipy.sparse as sps
 
 from softwet.macro.grid import AXISYMMETRIC_FAR_FIELD
 from softwet.macro.mesh import element_vertices, layer_mesh, structured_mesh, vertices
-from softwet.macro.model import MacroModel
+from softwet.macro.model import MacroModel, parallel
 from softwet.macro.params import MacroParams, RefineOptions
 
 
@@ -50,9 +51,23 @@ def embed(model: MacroModel, enriched: MacroModel, gf: ng.GridFunction, gf3: ng.
 
 
 def element_sums(fes: ng.FESpace, mesh: ng.Mesh, values: np.ndarray) -> np.ndarray:
-    """Sum of ``values`` (one per dof) over the dofs of each volume element."""
-    dofs = np.array([fes.GetDofNrs(el) for el in mesh.Elements(ng.VOL)])  # -1: no dof there
-    return np.append(values, 0.0)[dofs].sum(axis=1)
+    """Sum of ``values`` (one per dof) over the dofs of each volume element of ``fes``'s
+    displacement and pressure (components 0 and 1).
+
+    The element-dof incidence is the sparsity pattern of a mixed form against the piecewise
+    constants (one dof per element, in element order): NGSolve's pattern holds every pair of
+    an element's dofs, whatever the integrals' values (hierarchical shape functions can
+    integrate to zero)."""
+    L0 = ng.L2(mesh, order=0)
+    (u, p, *_), q = fes.TrialFunction(), L0.TestFunction()
+    b = ng.BilinearForm(fes, L0, check_unused=False)
+    b += (u[0] + u[1] + p) * q * ng.dx
+    with parallel():
+        b.Assemble()
+    _, col, ind = b.mat.CSR()
+    pattern = sps.csr_matrix((np.ones(len(col)), np.asarray(col), np.asarray(ind)),
+                             shape=(L0.ndof, fes.ndof))
+    return pattern @ values
 
 
 def indicators(model: MacroModel, enriched: MacroModel, gf: ng.GridFunction,
@@ -65,7 +80,7 @@ def indicators(model: MacroModel, enriched: MacroModel, gf: ng.GridFunction,
     enriched.set_contact_segments(model.d_in.Get(), model.d_out.Get())
     embed(model, enriched, gf, gf3)
     res = gf3.vec.CreateVector()
-    enriched.form.Apply(gf3.vec, res)
+    enriched.apply(gf3.vec, res)
     r2 = res.FV().NumPy() ** 2
     r2[~np.array(list(enriched.fes.FreeDofs()), dtype=bool)] = 0.0
     r2[enriched.number_dofs()] = 0.0

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import ctypes
 import math
+import os
 import time
 
 import ngsolve as ng
@@ -30,7 +31,7 @@ import scipy.sparse as sps
 
 from softwet.errors import ConvergenceError
 from softwet.macro.model import MacroModel
-from softwet.solvers import NewtonOptions, NewtonStats
+from softwet.solvers import NewtonOptions, NewtonStats, serial_openblas
 
 #: keep the factorisation while each iteration reduces the residual at least this much
 REFRESH = 0.1
@@ -64,6 +65,9 @@ class Pardiso:
     """
 
     def __init__(self) -> None:
+        # MKL's OpenMP threads sleep at once after a call instead of spinning for 200 ms on the
+        # cores that NGSolve's assembly needs next (read when MKL starts; the user's value wins)
+        os.environ.setdefault("KMP_BLOCKTIME", "0")
         self.handle = pypardiso.PyPardisoSolver(mtype=11)
         iparm = self.handle.iparm
         iparm[:] = 0
@@ -203,6 +207,7 @@ class BorderedSolver:
         return z
 
 
+@serial_openblas
 def newton(model: MacroModel, gf: ng.GridFunction, opts: NewtonOptions, label: str = "",
            max_jacobians: int | None = None, keep: list | None = None) -> NewtonStats:
     """Solve the residual form of ``model`` for ``gf`` in place, from its current value.
@@ -232,14 +237,14 @@ def newton(model: MacroModel, gf: ng.GridFunction, opts: NewtonOptions, label: s
         # residual is exact (MacroModel.update_load; a state without a drop shape is rejected)
         if not model.update_load(_numpy(vec)):
             return _numpy(res).copy() * 0.0, float("inf")
-        a.Apply(vec, res)
+        model.apply(vec, res)
         r = _numpy(res).copy()
         r[~mask] = 0.0
         return r, float(np.linalg.norm(r)) if np.all(np.isfinite(r)) else float("inf")
 
     def jacobian() -> BorderedSolver:
         model.update_load(_numpy(gf.vec))   # the state has a drop shape: it was accepted
-        a.AssembleLinearization(gf.vec)
+        model.linearize(gf.vec)
         stats.jacobians += 1
         return BorderedSolver(csr(a.mat), mask, nums, a.mat, free, model.G.Get())
 

@@ -95,6 +95,7 @@ from softwet.meso.runfile import (
     read_records,
     rows_to_records,
 )
+from softwet.solvers import serial_openblas
 
 __all__ = ["EvolveError", "evolve", "output_times"]
 
@@ -135,6 +136,7 @@ def _ida_module() -> Any:
         raise ParameterError("integrator", "ida", "'bdf2'", f"softwet.meso.ida: {err}") from err
 
 
+@serial_openblas
 def evolve(params: MesoParams | None = None, *, kinetics: Kinetics = KINETICS,
            initial: str = "cap", initial_angle: float | None = None,
            film_height: float | None = None, amplitude: float | None = None,
