@@ -5,13 +5,7 @@ The public API: ``equilibrium``, ``chain``, ``MacroSolver`` (the warm-start stat
 default ``NEWTON``. NGSolve is imported on first use of any of them, not with this package.
 """
 
-import os
-
 from softwet.lazy import lazy_exports
-
-# NGSolve's bundled OpenBLAS is read when ngsolve loads: on few cores its threads slow the sparse
-# direct solver down (measured 1.6x on 2 cores, docs/macro.md). The user's own setting wins.
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 _EXPORTS = {"MacroChain": "equilibria", "MacroEquilibrium": "equilibria",
             "MacroSolver": "equilibria", "LevelStats": "equilibria", "chain": "equilibria",
