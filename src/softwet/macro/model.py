@@ -35,6 +35,9 @@ NUMBERS = ("theta", "r", "a_i", "b_i", "a_o", "b_o")
 GRAVITY_NUMBERS = ("y_cl",)
 
 
+_THREADS = [0]  # the task manager's thread count, once set
+
+
 def parallel() -> ng.TaskManager:
     """NGSolve's task manager for an assembly: it halves a residual or a linearisation on two
     cores (docs/benchmarks.md). Entered per call, not around a whole solve: its idle threads
@@ -46,9 +49,6 @@ def parallel() -> ng.TaskManager:
         ng.SetNumThreads(n)
         _THREADS[0] = n
     return ng.TaskManager()
-
-
-_THREADS = [0]
 
 
 def surface_tangent(u: Any) -> Any:
