@@ -44,7 +44,8 @@ def parallel() -> ng.TaskManager:
     would compete with PARDISO's. MKL_NUM_THREADS, where set (a sweep worker sharing the cores:
     softwet.sweep.pool), bounds the threads of both."""
     n = os.environ.get("MKL_NUM_THREADS", "")
-    n = int(n) if n.isdigit() and int(n) > 0 else os.cpu_count() or 1
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    n = int(n) if n.isdigit() and int(n) > 0 else cores or 1
     if _THREADS[0] != n:
         ng.SetNumThreads(n)
         _THREADS[0] = n
