@@ -65,7 +65,10 @@ class NewtonStats:
                 "final_residual": self.residuals[-1] if self.residuals else float("nan")}
 
 
-_OPENBLAS: list[ThreadpoolController] = []
+@functools.cache
+def _openblas() -> ThreadpoolController:
+    """The loaded OpenBLAS libraries (looked up at the first solve, when they are loaded)."""
+    return ThreadpoolController().select(internal_api="openblas")
 
 
 def serial_openblas(func: Callable) -> Callable:
@@ -75,8 +78,6 @@ def serial_openblas(func: Callable) -> Callable:
     assembly, PARDISO, the element loops); measured: docs/benchmarks.md."""
     @functools.wraps(func)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
-        if not _OPENBLAS:  # made at the first solve, when the libraries are loaded
-            _OPENBLAS.append(ThreadpoolController().select(internal_api="openblas"))
-        with _OPENBLAS[0].limit(limits=1):
+        with _openblas().limit(limits=1):
             return func(*args, **kwargs)
     return wrapper

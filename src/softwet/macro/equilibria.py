@@ -138,7 +138,7 @@ class MacroSolver:
         so dR/dt = -G dR/dG is a difference in G."""
         G, G_now = self.params.surface.gamma_LV * math.exp(-t), self.model.G.Get()
         vec = self.gf.vec
-        mask = np.array(list(self.model.fes.FreeDofs()), dtype=bool)
+        mask = self.model.free_mask()
         res = vec.CreateVector()
         r = []
         for g in (G, 2 * G):

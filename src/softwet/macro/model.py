@@ -238,6 +238,10 @@ class MacroModel:
         """2 where the mesh is the half of a mirror-symmetric substrate, else 1."""
         return 2.0 if self.params.geom.mirrored and not self.params.full_domain else 1.0
 
+    def free_mask(self) -> np.ndarray:
+        """The free (not Dirichlet) dofs as a boolean array."""
+        return np.array(list(self.fes.FreeDofs()), dtype=bool)
+
     def number_dofs(self) -> np.ndarray:
         """Global dof numbers of the scalar unknowns (``names``: NUMBERS, then GRAVITY_NUMBERS)."""
         return np.array([self.fes.Range(2 + k).start for k in range(len(self.names))])

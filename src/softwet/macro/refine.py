@@ -82,7 +82,7 @@ def indicators(model: MacroModel, enriched: MacroModel, gf: ng.GridFunction,
     res = gf3.vec.CreateVector()
     enriched.apply(gf3.vec, res)
     r2 = res.FV().NumPy() ** 2
-    r2[~np.array(list(enriched.fes.FreeDofs()), dtype=bool)] = 0.0
+    r2[~enriched.free_mask()] = 0.0
     r2[enriched.number_dofs()] = 0.0
     return element_sums(enriched.fes, model.mesh, r2)
 

@@ -225,7 +225,7 @@ def newton(model: MacroModel, gf: ng.GridFunction, opts: NewtonOptions, label: s
     t0 = time.perf_counter()
     a, fes = model.form, model.fes
     free = fes.FreeDofs()
-    mask = np.array(list(free), dtype=bool)
+    mask = model.free_mask()
     nums = model.number_dofs()
     res = gf.vec.CreateVector()
     trial = gf.vec.CreateVector()
