@@ -7,7 +7,7 @@ import pytest
 
 from softwet.meso.energy import NFIELD, PARAMS, MesoEnergy, banded_to_dense, lam_of
 from softwet.meso.params import MesoParams
-from softwet.physics import Plane, SurfaceEnergies, VanDerWaals
+from softwet.physics import Axisymmetric, Plane, SurfaceEnergies, VanDerWaals
 
 H_A = 0.02
 #: symmetric, asymmetric (both signs) and prestretched parameter sets
@@ -77,6 +77,21 @@ def test_gradient_vs_fd_of_energy(case):
     np.testing.assert_allclose(g, fd, rtol=1e-6, atol=1e-6 * np.max(np.abs(g)))
     G2, _ = E.gradient_and_hessian(y, par)
     np.testing.assert_allclose(G2, g, rtol=1e-13, atol=1e-14 * np.max(np.abs(g)))
+
+
+@pytest.mark.parametrize("geometry", [Plane(), Axisymmetric()], ids=["plane", "axisymmetric"])
+def test_value_and_solid_gradient_are_the_full_ones(case, geometry):
+    """value() (the total densities: the integrator's energy test) is the sum of parts(), and
+    gradient_solid() (the dissipations D_xi, D_u) the xi and u columns of gradient()."""
+    E0, par, y = case
+    E = MesoEnergy(E0.x, E0.long_wave, geometry)
+    par = {**par, "rho_g": 3.0}  # gravity's nodal density as well
+    parts = E.parts(y, par)
+    assert parts["grav"] != 0.0
+    assert E.value(y, par) == pytest.approx(sum(parts.values()), rel=1e-13)
+    G = E.gradient(y, par).reshape(-1, NFIELD)
+    np.testing.assert_allclose(E.gradient_solid(y, par), G[:, 1:], rtol=1e-12,
+                               atol=1e-13 * np.max(np.abs(G)))
 
 
 def _fd_hessian(E, y, par, s):

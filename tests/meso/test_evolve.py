@@ -80,8 +80,9 @@ def test_volume_conserved_and_energy_decays(spreading):
     # dF/dt = -(D_h + D_xi + D_u): F(t) - F(0) = -int D dt, to the trapezoidal rule on the
     # steps and to the accuracy of D there. IDA's F(10) - F(0) is within 1e-5 of a tight
     # reference, but its D (quadratic in the pressure gradients, so in third derivatives of h)
-    # scatters by up to 1% between steps, as its Newton iterates are converged to a third of
-    # the error tolerance (bdf2's to a tenth of it): the balance holds to 3.3e-3 (bdf2: 1.8e-4)
+    # scatters by up to 1% between steps: the balance holds to 3.3e-3. bdf2's, with the same
+    # Newton test and constant (a third of the error tolerance), holds to 1.8e-4, as it did
+    # with a tenth
     rel = 6e-3 if ds.attrs["integrator"] == "ida" else 1e-3
     assert e[-1] - e[0] == pytest.approx(-np.trapezoid(D, t), rel=rel)
     Ds = ds["D_h"] + ds["D_xi"] + ds["D_u"]

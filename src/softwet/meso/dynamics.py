@@ -390,7 +390,7 @@ class MesoDynamics:
     def dissipation(self, y: np.ndarray) -> dict[str, float]:
         """D_h = p.K p, D_xi and D_u = sum (dF/dxi)^2 / (zeta w) (fig:dynamics (d))."""
         f = self.split(y)
-        G = self._gradient(y)
+        G = self._fold(self.energy.gradient_solid(self.energy_state(y), self.par))
         Qe, _ = self._mobility(f[:, 0], derivative=False)
         p = f[:, 3][self.node]
         z = self.kinetics.zeta
@@ -398,8 +398,8 @@ class MesoDynamics:
         if not self.periodic:
             free[[0, -1]] = False  # u is held at the ends: no dissipation there
         return {"D_h": float(np.sum(Qe * (p[:-1] - p[1:]) ** 2)),
-                "D_xi": float(np.sum(G[:, 1] ** 2 / self.w) / z),
-                "D_u": float(np.sum(G[free, 2] ** 2 / self.w[free]) / z)}
+                "D_xi": float(np.sum(G[:, 0] ** 2 / self.w) / z),
+                "D_u": float(np.sum(G[free, 1] ** 2 / self.w[free]) / z)}
 
     def xi_integral(self, y: np.ndarray) -> float:
         return float(np.sum(self.w * self.split(y)[:, 1]))  # no BLAS thread pool on a shared machine

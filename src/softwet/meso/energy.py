@@ -124,18 +124,27 @@ def _generated(long_wave: bool, geom: Geometry = PLANE, potential: str = "vdw") 
     eargs = (*eloc, *_XEL, *_PSYM)
     nargs = (*_NLOC, *_PSYM)
     lamb = dict(modules="numpy", cse=True)
+    solid = tuple(i for i, a in enumerate(eloc) if a not in (_ELOC[0], _ELOC[3], _ELOC[4]))
     positional = phi.has(*_XEL)
     out = {
         "nloc": nl,
         "parts": {k: _vectorise(sp.lambdify(eargs, [e], **lamb)) for k, e in parts.items()},
+        # the densities as one function each: the integrator's energy test at every step
+        "phi": _vectorise(sp.lambdify(eargs, [phi], **lamb)),
+        "psi": _vectorise(sp.lambdify(nargs, [psi], **lamb)),
         "grad_hess": _vectorise(sp.lambdify(eargs, grad + hess, **lamb)),
         "grad": _vectorise(sp.lambdify(eargs, grad, **lamb)),
+        # the entries of the solid's locals (xi', u'[, u_m]) alone: the dissipations D_xi, D_u
+        "grad_solid": _vectorise(sp.lambdify(eargs, [grad[i] for i in solid], **lamb)),
+        "solid": solid,
         # x_a d/dx_a + x_b d/dx_b of the gradient: its change under a dilation of the mesh
         "grad_x": _vectorise(sp.lambdify(eargs, [sum(c * sp.diff(gi, c) for c in _XEL)
                                                  for gi in grad], **lamb))
         if positional else None,
         "psi_parts": {k: _vectorise(sp.lambdify(nargs, [e], **lamb)) for k, e in nodal.items()},
         "psi_grad": _vectorise(sp.lambdify(nargs, [sp.diff(psi, a) for a in dofs], **lamb)),
+        "psi_grad_solid": _vectorise(sp.lambdify(nargs, [sp.diff(psi, a) for a in dofs[1:]],
+                                                 **lamb)),
         # row-major (h, xi, u) x (h, xi, u); psi_nonzero: the entries not identically zero
         "psi_hess": _vectorise(sp.lambdify(
             nargs, [sp.diff(psi, a, b) for a in dofs for b in dofs], **lamb)),
@@ -284,7 +293,12 @@ class MesoEnergy:
         return out
 
     def value(self, y: np.ndarray, par: dict) -> float:
-        return sum(self.parts(y, par).values())
+        """The sum of ``parts``, from the total densities."""
+        gen = self.gen
+        loc, z = self._locals(y)
+        pv = [par[k] for k in PARAMS]
+        return float(np.sum(self.dx * gen["phi"](*loc, *pv)[0])
+                     + np.sum(self.weights * gen["psi"](z[:, 0], z[:, 1], z[:, 2], self.x, *pv)[0]))
 
     def gradient(self, y: np.ndarray, par: dict) -> np.ndarray:
         gen = self.gen
@@ -292,6 +306,18 @@ class MesoEnergy:
         pv = [par[k] for k in PARAMS]
         ge = gen["grad"](*loc, *pv)
         return self._assemble_grad(ge, z, gen["psi_grad"](*z.T, self.x, *pv))
+
+    def gradient_solid(self, y: np.ndarray, par: dict) -> np.ndarray:
+        """dF/dxi and dF/du alone, (n, 2): the h entries of the gradient are not evaluated."""
+        gen = self.gen
+        loc, z = self._locals(y)
+        pv = [par[k] for k in PARAMS]
+        zero = np.zeros(self.n - 1)
+        ge = [zero] * gen["nloc"]
+        for i, g in zip(gen["solid"], gen["grad_solid"](*loc, *pv), strict=True):
+            ge[i] = g
+        gpsi = [np.zeros(self.n), *gen["psi_grad_solid"](*z.T, self.x, *pv)]
+        return self._assemble_grad(ge, z, gpsi).reshape(-1, NFIELD)[:, 1:]
 
     def _assemble_grad(self, ge: list, z: np.ndarray, gpsi: list) -> np.ndarray:
         el = self._pull_back(ge)

@@ -16,10 +16,10 @@ not expose; p = dF/dh / w is a function of the differential unknowns, the system
 With p in the error test IDA over-resolves p (very sensitive to h near h_a) and, restarted late
 in a spreading run, stays at low order with a new Jacobian every other step (measured in
 docs/benchmarks.md, "IDA"). The same weights enter IDA's Newton test, which so converges p only
-through h, like bdf2's; as IDA stops Newton at a third of the error tolerance (bdf2, with the
-same test, at a tenth of it), quantities as sensitive to h errors as the dissipation (quadratic
-in the pressure gradients) scatter between steps by up to ~1% at rtol 1e-4 while F, h, xi and
-u stay within the tolerance (tests/meso/test_evolve.py).
+through h, like bdf2's. Quantities as sensitive to h errors as the dissipation (quadratic in
+the pressure gradients) scatter between IDA's steps by up to ~1% at rtol 1e-4 while F, h, xi
+and u stay within the tolerance (tests/meso/test_evolve.py); bdf2's do not, with the same
+Newton test and constant (a third of the error tolerance).
 
 Linear solver (``linsolver``):
 

@@ -9,8 +9,8 @@ backward Euler.
 
 Newton (the rules of SUNDIALS IDA): the iteration stops when the error left in the iterate,
 estimated from the contraction rate as rate / (1 - rate) |d| (rate = (|d_m| / |d_0|)^(1/m)), is
-below ``newton_tol`` in the units of the error test; a fixed tolerance on |d| would iterate on far
-below what the error test can see. The factorisation is kept from step to step while
+below ``newton_tol`` in the units of the error test (IDA's constant, 0.33); a fixed tolerance on
+|d| would iterate on far below what the error test can see. The factorisation is kept from step to step while
 cj / cj_factorised stays within [(1 - dcj) / (1 + dcj), (1 + dcj) / (1 - dcj)]
 (``reuse_dcj``) and its last rate was at most REUSE_RATE, its updates scaled by
 2 / (1 + cj / cj_factorised). A factorisation is given up when Newton with it diverges
@@ -72,7 +72,7 @@ class StepOptions:
     dt_max: float = param(math.inf, "largest step size", lo=0, lo_open=True, finite=False)
     max_growth: float = param(2.0, "largest growth of the step size per step", lo=1,
                               lo_open=True)
-    newton_tol: float = param(0.1, "Newton tolerance on the error left in the iterate, "
+    newton_tol: float = param(0.33, "Newton tolerance on the error left in the iterate, "
                               "rate / (1 - rate) |update| (error-test units)", lo=0, lo_open=True)
     max_newton: int = param(4, "Newton iterations per factorisation and step", lo=1)
     reuse_dcj: float = param(0.25, "a factorisation is reused while (1 - dcj) / (1 + dcj) <= "
