@@ -10,8 +10,8 @@ backward Euler.
 Newton (the rules of SUNDIALS IDA): the iteration stops when the error left in the iterate,
 estimated from the contraction rate as rate / (1 - rate) |d| (rate = (|d_m| / |d_0|)^(1/m)), is
 below ``newton_tol`` in the units of the error test (IDA's constant, 0.33); a fixed tolerance on
-|d| would iterate on far below what the error test can see. The factorisation is kept from step to step while
-cj / cj_factorised stays within [(1 - dcj) / (1 + dcj), (1 + dcj) / (1 - dcj)]
+|d| would iterate on far below what the error test can see. The factorisation is kept from
+step to step while cj / cj_factorised stays within [(1 - dcj) / (1 + dcj), (1 + dcj) / (1 - dcj)]
 (``reuse_dcj``) and its last rate was at most REUSE_RATE, its updates scaled by
 2 / (1 + cj / cj_factorised). A factorisation is given up when Newton with it diverges
 (rate > 0.9) or cannot meet the test within ``max_newton`` iterations at its rate, for a new one
