@@ -7,7 +7,7 @@ import pytest
 import scipy.sparse.linalg as spla
 
 from softwet.errors import ParameterError
-from softwet.meso.dynamics import Kinetics, MesoDynamics
+from softwet.meso.dynamics import Kinetics, MesoDynamics, PeriodicLU
 from softwet.meso.integrate import BDF2State, IntegrationError, StepOptions, bdf2
 from softwet.meso.params import MesoParams
 
@@ -160,9 +160,34 @@ def test_periodic_border_columns_stay_normal_numbers():
     x = np.linspace(0.0, 20.0, 4000, endpoint=False)
     d = MesoDynamics(p, x, Kinetics(), period=20.0)
     y = d.state(np.full_like(x, 0.03) + 1e-3 * np.cos(x), 0 * x, d.du * x)
-    X = np.abs(d.linearize(y, 1e4).X)
+    lin = d.linearize(y, 1e4)
+    assert len(lin.blocks) == 1  # the whole chain: its end segments would meet
+    X = np.abs(lin.blocks[0][1])
     assert np.all(X >= np.finfo(float).tiny)
     assert np.max(X) > 1e-3  # and the guard is far below the columns' size
+
+
+@pytest.mark.parametrize("cj,segments", [(1e4, 2), (1e-2, 1)])
+def test_periodic_border_columns_on_end_segments_solve_like_the_whole_chain(monkeypatch, cj,
+                                                                            segments):
+    # X = A11^-1 A12 from the chain's two end segments where it has decayed there to round-off
+    # (at a large cj within a few nodes), from the whole chain where it has not (a small cj)
+    p = MesoParams(ell_ec=0.05, h_a=0.01).with_(lam_inf=1.2)
+    x = np.linspace(0.0, 20.0, 4000, endpoint=False)
+    d = MesoDynamics(p, x, Kinetics(), period=20.0)
+    y = d.state(np.full_like(x, 0.03) + 1e-3 * np.cos(x), 0 * x, d.du * x)
+    r = np.random.default_rng(3).standard_normal(d.N)
+    whole = d.linearize(y, cj)
+    assert len(whole.blocks) == 1
+    monkeypatch.setattr(PeriodicLU, "END_NODES", 16)
+    ends = d.linearize(y, cj)
+    assert len(ends.blocks) == segments
+    if segments == 2:
+        assert ends.blocks[0][0].stop < 4 * 4000 // 2  # much shorter than the chain
+    J = d.jacobian(y, cj).tocsc()
+    x_ends, x_whole = ends.solve(r), whole.solve(r)
+    assert np.abs(J @ x_ends - r).max() <= 1e-14 * abs(J).sum(axis=1).max() * np.abs(x_ends).max()
+    assert np.abs(x_ends - x_whole).max() <= 1e-12 * np.abs(x_whole).max()
 
 
 def test_residual_after_linearize_and_kept_energy_are_those_of_the_state():

@@ -68,30 +68,74 @@ class PeriodicLU:
 
     In the order (nodes 1 .. n-1, node 0) the matrix is [[A11, A12], [A21, A22]] with A11
     banded (the chain of nodes 1 .. n-1, bandwidth BAND) and the border node 0 coupled to nodes
-    1 and n-1 only. A11 is factorised by gbtrf; X = A11^-1 A12 (4 solves) and the Schur
+    1 and n-1 only. A11 is factorised by gbtrf; X = A11^-1 A12 (4 columns) and the Schur
     complement S = A22 - A21 X (4 x 4) give x2 = S^-1 (r2 - A21 A11^-1 r1),
     x1 = A11^-1 r1 - X x2. A11 is the Jacobian with node 0 held fixed (a Dirichlet problem),
     nonsingular wherever the periodic one is, as far as these systems go; a singular A11 or S
     raises LinAlgError like a singular Jacobian.
+
+    A12 loads the chain at its two ends, and X decays away from them (on the dewetting film to
+    1e-16 of its largest entry within 540-5800 of 20k nodes, median 1470): X is the sum of the
+    solutions on an end segment of the chain each (its leading and trailing principal
+    submatrices, X zero beyond them), accepted where they have fallen below END_TOL of their
+    largest entry at the segment's inner end, so that the neglected coupling is below
+    round-off. The segments double from END_NODES nodes (a failed try costs at most the one
+    that succeeds), and the whole chain is solved where they would reach its middle. The
+    segments depend on the matrix only, so a resumed run refactorises bitwise.
     """
+
+    END_NODES = 2048
+    END_TOL = 1e-16
 
     def __init__(self, ab11: np.ndarray, a12: tuple[np.ndarray, np.ndarray],
                  a21: tuple[np.ndarray, np.ndarray], a22: np.ndarray) -> None:
         n4 = ab11.shape[1]
-        self.lu11 = BandedLU(ab11)
-        A12 = np.zeros((n4, NDYN), order="F")  # couplings of nodes 1 and n-1 to node 0
-        A12[:NDYN], A12[-NDYN:] = a12
-        # The columns of X decay away from the chain's ends, through the subnormal range,
+        # the columns of X decay away from the chain's ends, through the subnormal range,
         # where arithmetic is ~100 times slower (measured 10x on this solve and on every X x2).
         # A uniform offset 1e-200 |A12| keeps them normal; it changes X by ~1e-200 relative to
         # the ||A11^-1|| ||A12|| that round-off already perturbs it by.
-        A12 += SUBNORMAL_GUARD * max(np.max(np.abs(A12)), 1.0)
-        self.X = self.lu11.solve(A12)
+        guard = SUBNORMAL_GUARD * max(np.max(np.abs(a12[0])), np.max(np.abs(a12[1])), 1.0)
+        self.blocks = self._end_segments(ab11, a12, guard)  # before gbtrf overwrites ab11
+        self.lu11 = BandedLU(ab11)
+        if self.blocks is None:
+            A12 = np.full((n4, NDYN), guard, order="F")  # couplings of nodes 1, n-1 to node 0
+            A12[:NDYN] += a12[0]
+            A12[-NDYN:] += a12[1]
+            self.blocks = [(slice(0, n4), self.lu11.solve(A12))]
+        top = sum(B[:NDYN] for sl, B in self.blocks if sl.start == 0)
+        bottom = sum(B[-NDYN:] for sl, B in self.blocks if sl.stop == n4)
         self.a21 = a21  # node 0's couplings to nodes 1 and n-1
-        S = a22 - a21[0] @ self.X[:NDYN] - a21[1] @ self.X[-NDYN:]
+        S = a22 - a21[0] @ top - a21[1] @ bottom
         self.S = scipy.linalg.lu_factor(S, check_finite=False)
-        if not np.all(np.isfinite(self.X)) or np.min(np.abs(np.diag(self.S[0]))) == 0:
+        if (not all(np.all(np.isfinite(B)) for _, B in self.blocks)
+                or np.min(np.abs(np.diag(self.S[0]))) == 0):
             raise np.linalg.LinAlgError("singular Jacobian (Schur complement of the border)")
+
+    def _end_segments(self, ab11: np.ndarray, a12: tuple[np.ndarray, np.ndarray],
+                      guard: float) -> list | None:
+        """[(rows, X there)] for the two end segments, or None if they would meet."""
+        n4 = ab11.shape[1]
+        m = NDYN * self.END_NODES
+        while 2 * m <= n4:
+            ends = []
+            for rows, a in ((slice(0, m), a12[0]), (slice(n4 - m, n4), a12[1])):
+                rhs = np.full((m, NDYN), guard, order="F")
+                if rows.start == 0:
+                    rhs[:NDYN] += a
+                else:
+                    rhs[-NDYN:] += a
+                try:  # a principal submatrix may be singular where the chain is not
+                    B = BandedLU(ab11[:, rows].copy(order="F")).solve(rhs)
+                except np.linalg.LinAlgError:
+                    return None
+                inner = B[-2 * NDYN:] if rows.start == 0 else B[:2 * NDYN]  # two nodes
+                if not np.max(np.abs(inner)) <= self.END_TOL * np.max(np.abs(B)):
+                    break
+                ends.append((rows, B))
+            if len(ends) == 2:
+                return ends
+            m *= 2
+        return None
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         z = self.lu11.solve(rhs[NDYN:])
@@ -101,8 +145,9 @@ class PeriodicLU:
         out[:NDYN] = x2
         x1 = out[NDYN:]
         x1[:] = z
-        for k in range(NDYN):  # X x2 column by column: no BLAS call on the long vector
-            x1 -= self.X[:, k] * x2[k]
+        for rows, B in self.blocks:
+            for k in range(NDYN):  # X x2 column by column: no BLAS call on the long vector
+                x1[rows] -= B[:, k] * x2[k]
         return out
 
 
