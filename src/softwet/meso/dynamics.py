@@ -25,6 +25,8 @@ constant flux), w the disc weights; v = 0 on the axis (u = 0, regularity) and at
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import scipy.linalg
 import scipy.sparse as sps
@@ -79,8 +81,8 @@ class PeriodicLU:
     solutions on an end segment of the chain each (its leading and trailing principal
     submatrices, X zero beyond them), accepted where they have fallen below END_TOL of their
     largest entry at the segment's inner end, so that the neglected coupling is below
-    round-off. The segments double from END_NODES nodes (a failed try costs at most the one
-    that succeeds), and the whole chain is solved where they would reach its middle. The
+    round-off. Each segment doubles from END_NODES nodes (a failed try costs at most the one
+    that succeeds), and the whole chain is solved where one would reach its middle. The
     segments depend on the matrix only, so a resumed run refactorises bitwise.
     """
 
@@ -95,13 +97,20 @@ class PeriodicLU:
         # A uniform offset 1e-200 |A12| keeps them normal; it changes X by ~1e-200 relative to
         # the ||A11^-1|| ||A12|| that round-off already perturbs it by.
         guard = SUBNORMAL_GUARD * max(np.max(np.abs(a12[0])), np.max(np.abs(a12[1])), 1.0)
-        self.blocks = self._end_segments(ab11, a12, guard)  # before gbtrf overwrites ab11
+
+        def columns(rows: slice) -> np.ndarray:  # A12 (with the guard) on these rows of A11
+            out = np.full((rows.stop - rows.start, NDYN), guard, order="F")
+            if rows.start == 0:
+                out[:NDYN] += a12[0]  # node 1's coupling to node 0
+            if rows.stop == n4:
+                out[-NDYN:] += a12[1]  # node n-1's
+            return out
+
+        self.blocks = self._end_segments(ab11, columns)  # before gbtrf overwrites ab11
         self.lu11 = BandedLU(ab11)
         if self.blocks is None:
-            A12 = np.full((n4, NDYN), guard, order="F")  # couplings of nodes 1, n-1 to node 0
-            A12[:NDYN] += a12[0]
-            A12[-NDYN:] += a12[1]
-            self.blocks = [(slice(0, n4), self.lu11.solve(A12))]
+            whole = slice(0, n4)
+            self.blocks = [(whole, self.lu11.solve(columns(whole)))]
         top = sum(B[:NDYN] for sl, B in self.blocks if sl.start == 0)
         bottom = sum(B[-NDYN:] for sl, B in self.blocks if sl.stop == n4)
         self.a21 = a21  # node 0's couplings to nodes 1 and n-1
@@ -111,31 +120,28 @@ class PeriodicLU:
                 or np.min(np.abs(np.diag(self.S[0]))) == 0):
             raise np.linalg.LinAlgError("singular Jacobian (Schur complement of the border)")
 
-    def _end_segments(self, ab11: np.ndarray, a12: tuple[np.ndarray, np.ndarray],
-                      guard: float) -> list | None:
-        """[(rows, X there)] for the two end segments, or None if they would meet."""
+    def _end_segments(self, ab11: np.ndarray, columns: Callable[[slice], np.ndarray]
+                      ) -> list | None:
+        """[(rows, X there)] for the two end segments (each grown on its own), or None if one
+        would reach the chain's middle."""
         n4 = ab11.shape[1]
-        m = NDYN * self.END_NODES
-        while 2 * m <= n4:
-            ends = []
-            for rows, a in ((slice(0, m), a12[0]), (slice(n4 - m, n4), a12[1])):
-                rhs = np.full((m, NDYN), guard, order="F")
-                if rows.start == 0:
-                    rhs[:NDYN] += a
-                else:
-                    rhs[-NDYN:] += a
+        ends = []
+        for at_top in (True, False):
+            m = NDYN * self.END_NODES
+            while 2 * m <= n4:
+                rows = slice(0, m) if at_top else slice(n4 - m, n4)
                 try:  # a principal submatrix may be singular where the chain is not
-                    B = BandedLU(ab11[:, rows].copy(order="F")).solve(rhs)
+                    B = BandedLU(ab11[:, rows].copy(order="F")).solve(columns(rows))
                 except np.linalg.LinAlgError:
                     return None
-                inner = B[-2 * NDYN:] if rows.start == 0 else B[:2 * NDYN]  # two nodes
-                if not np.max(np.abs(inner)) <= self.END_TOL * np.max(np.abs(B)):
+                inner = B[-2 * NDYN:] if at_top else B[:2 * NDYN]  # the two innermost nodes
+                if np.max(np.abs(inner)) <= self.END_TOL * np.max(np.abs(B)):
+                    ends.append((rows, B))
                     break
-                ends.append((rows, B))
-            if len(ends) == 2:
-                return ends
-            m *= 2
-        return None
+                m *= 2
+            else:
+                return None
+        return ends
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         z = self.lu11.solve(rhs[NDYN:])
