@@ -43,6 +43,7 @@ import sympy as sp
 
 from softwet.meso.params import PHYSICAL, energy_parameters
 from softwet.physics import POTENTIALS, Geometry, Plane, surface
+from softwet.physics.codegen import lambdify
 
 PLANE = Plane()
 
@@ -123,41 +124,36 @@ def _generated(long_wave: bool, geom: Geometry = PLANE, potential: str = "vdw") 
     hess = [sp.diff(grad[i], eloc[j]) for i in range(nl) for j in range(nl)]
     eargs = (*eloc, *_XEL, *_PSYM)
     nargs = (*_NLOC, *_PSYM)
-    lamb = dict(modules="numpy", cse=True)
     solid = tuple(i for i, a in enumerate(eloc) if a not in (_ELOC[0], _ELOC[3], _ELOC[4]))
     positional = phi.has(*_XEL)
     out = {
         "nloc": nl,
-        "parts": {k: _vectorise(sp.lambdify(eargs, [e], **lamb)) for k, e in parts.items()},
+        "parts": {k: _vectorise(lambdify(eargs, [e])) for k, e in parts.items()},
         # the densities as one function each: the integrator's energy test at every step
-        "phi": _vectorise(sp.lambdify(eargs, [phi], **lamb)),
-        "psi": _vectorise(sp.lambdify(nargs, [psi], **lamb)),
-        "grad_hess": _vectorise(sp.lambdify(eargs, grad + hess, **lamb)),
-        "grad": _vectorise(sp.lambdify(eargs, grad, **lamb)),
+        "phi": _vectorise(lambdify(eargs, [phi])),
+        "psi": _vectorise(lambdify(nargs, [psi])),
+        "grad_hess": _vectorise(lambdify(eargs, grad + hess)),
+        "grad": _vectorise(lambdify(eargs, grad)),
         # the entries of the solid's locals (xi', u'[, u_m]) alone: the dissipations D_xi, D_u
-        "grad_solid": _vectorise(sp.lambdify(eargs, [grad[i] for i in solid], **lamb)),
+        "grad_solid": _vectorise(lambdify(eargs, [grad[i] for i in solid])),
         "solid": solid,
         # x_a d/dx_a + x_b d/dx_b of the gradient: its change under a dilation of the mesh
-        "grad_x": _vectorise(sp.lambdify(eargs, [sum(c * sp.diff(gi, c) for c in _XEL)
-                                                 for gi in grad], **lamb))
+        "grad_x": _vectorise(lambdify(eargs, [sum(c * sp.diff(gi, c) for c in _XEL)
+                                              for gi in grad]))
         if positional else None,
-        "psi_parts": {k: _vectorise(sp.lambdify(nargs, [e], **lamb)) for k, e in nodal.items()},
-        "psi_grad": _vectorise(sp.lambdify(nargs, [sp.diff(psi, a) for a in dofs], **lamb)),
-        "psi_grad_solid": _vectorise(sp.lambdify(nargs, [sp.diff(psi, a) for a in dofs[1:]],
-                                                 **lamb)),
+        "psi_parts": {k: _vectorise(lambdify(nargs, [e])) for k, e in nodal.items()},
+        "psi_grad": _vectorise(lambdify(nargs, [sp.diff(psi, a) for a in dofs])),
+        "psi_grad_solid": _vectorise(lambdify(nargs, [sp.diff(psi, a) for a in dofs[1:]])),
         # row-major (h, xi, u) x (h, xi, u); psi_nonzero: the entries not identically zero
-        "psi_hess": _vectorise(sp.lambdify(
-            nargs, [sp.diff(psi, a, b) for a in dofs for b in dofs], **lamb)),
+        "psi_hess": _vectorise(lambdify(nargs, [sp.diff(psi, a, b) for a in dofs for b in dofs])),
         "psi_nonzero": tuple((i, j) for i, a in enumerate(dofs) for j, b in enumerate(dofs)
                              if sp.diff(psi, a, b) != 0),
-        "psi_grad_x": _vectorise(sp.lambdify(
-            nargs, [sp.diff(psi, a, _NLOC[3]) for a in dofs], **lamb)),
+        "psi_grad_x": _vectorise(lambdify(nargs, [sp.diff(psi, a, _NLOC[3]) for a in dofs])),
         "dgrad": {}, "dpsi_grad": {},
     }
     for k, s in zip(PARAMS, _PSYM, strict=True):
-        out["dgrad"][k] = _vectorise(sp.lambdify(eargs, [sp.diff(gi, s) for gi in grad], **lamb))
-        out["dpsi_grad"][k] = _vectorise(sp.lambdify(
-            nargs, [sp.diff(psi, a, s) for a in dofs], **lamb))
+        out["dgrad"][k] = _vectorise(lambdify(eargs, [sp.diff(gi, s) for gi in grad]))
+        out["dpsi_grad"][k] = _vectorise(lambdify(nargs, [sp.diff(psi, a, s) for a in dofs]))
     return out
 
 

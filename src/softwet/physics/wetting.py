@@ -28,6 +28,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from softwet.errors import ParameterError
+from softwet.physics.codegen import lambdify
 from softwet.physics.surface import SurfaceEnergies, g
 
 
@@ -48,7 +49,7 @@ def _derivatives(cls: type[WettingPotential]) -> dict[str, Any]:
     exprs = {"f": f, "df_dh": sp.diff(f, h), "df_dlam": sp.diff(f, lam),
              "d2f_dh2": sp.diff(f, h, 2)}
     args = (h, lam, *c.values())
-    return {k: sp.lambdify(args, e, modules="numpy", cse=True) for k, e in exprs.items()}
+    return {k: lambdify(args, e) for k, e in exprs.items()}
 
 
 @dataclass(frozen=True)
