@@ -263,7 +263,7 @@ class MesoDynamics:
         (eq:graddyn1)."""
         eta = self.kinetics.eta
         he = h[self.node]
-        Q = he**3 / (3 * eta)
+        Q = he * he * he / (3 * eta)  # not he**3: numpy calls pow() for it (physics/codegen.py)
         Qe = (Q[:-1] + Q[1:]) * self.measure / (2 * self.dx)
         if not derivative:
             return Qe, None
