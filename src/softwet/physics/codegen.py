@@ -1,10 +1,11 @@
 """numpy functions from sympy expressions: the generated derivatives of the energies.
 
 numpy raises an array to a power with the C library's pow() for every exponent but -1, 0, 1/2,
-1 and 2, some 30 times as slow as multiplying (docs/benchmarks.md, "Powers"). The densities are
-full of such powers (h_a^5 / h^5 of eq:fhlambda, (1 + q^2)^(3/2) where the curvature's sqrt is
-differentiated), so integer and half-integer powers up to ``MAX_POWER`` are printed as products
-(of the base, and of its sqrt for the half-integers), within a few ulp of pow().
+1 and 2, some 30 times as slow as multiplying (docs/dynamics.md, "Fourth round"). The
+densities are full of such powers (h_a^5 / h^5 of eq:fhlambda, (1 + q^2)^(3/2) where the
+curvature's sqrt is differentiated), so integer and half-integer powers up to ``MAX_POWER`` are
+printed as products (of the base, and of its sqrt for the half-integers), within a few ulp of
+pow().
 """
 
 from __future__ import annotations
