@@ -17,7 +17,6 @@ MAX_POWER = 8
 
 
 def _printer() -> Any:
-    import sympy as sp
     from sympy.printing.numpy import NumPyPrinter
     from sympy.printing.precedence import PRECEDENCE
 
@@ -25,8 +24,8 @@ def _printer() -> Any:
         def _print_Pow(self, expr: Any, rational: bool = False) -> str:
             base, e = expr.as_base_exp()
             twice = 2 * e
-            if e.is_Rational and twice.is_Integer and 2 <= abs(twice) <= 2 * MAX_POWER \
-                    and e not in (sp.S.Half, -sp.S.Half, 1, -1):
+            # x**-1 stays (numpy takes the reciprocal), x**(+-1/2) is printed as a sqrt
+            if e.is_Rational and twice.is_Integer and 2 < abs(twice) <= 2 * MAX_POWER:
                 b = self.parenthesize(base, PRECEDENCE["Pow"], strict=True)
                 n = int(abs(twice))
                 factors = [b] * (n // 2)
