@@ -96,8 +96,11 @@ def test_non_identifiable_warns() -> None:
     two proportional columns: the same."""
     model = Linear(LAM[-1:], A2[-1:], 30.0, list(UNK2))
     data = AngleData(LAM[-1:], np.array([27.0]), np.array([0.1]))
-    with pytest.warns(NonIdentifiableWarning, match="do not determine") as record:
+    with pytest.warns(NonIdentifiableWarning) as record:  # both, so that none is re-emitted
         res = softwet.fit(data, UNK2, forward=model)
+    messages = [str(w.message) for w in record]
+    assert any("do not determine" in m for m in messages)
+    assert any("correlated by -1.0000" in m for m in messages)
     assert {Path(w.filename).name for w in record} == {Path(__file__).name}  # the user's line
     assert res.identifiable == [False, False] and all(math.isinf(s) for s in res.stderr)
     assert any("gamma_SV1 from gamma_SL1" in w for w in res.warnings)
