@@ -40,8 +40,8 @@ def _printer() -> Any:
                     "allow_unknown_functions": True, "user_functions": {}})
 
 
-def lambdify(args: Sequence[Any], exprs: Any, cse: bool = True) -> Callable[..., Any]:
-    """``sympy.lambdify(args, exprs, "numpy", cse=cse)`` with the powers as products."""
+def lambdify(args: Sequence[Any], exprs: Any) -> Callable[..., Any]:
+    """``sympy.lambdify(args, exprs, "numpy", cse=True)`` with the powers as products."""
     import sympy as sp
 
-    return sp.lambdify(args, exprs, modules="numpy", cse=cse, printer=_printer())
+    return sp.lambdify(args, exprs, modules="numpy", cse=True, printer=_printer())
