@@ -1,6 +1,7 @@
 """Gravity in the neo-Hookean model (issue 14): its cost, side by side with Bo = 0.
 
 Run: python benchmarks/bench_gravity.py [--levels 13] [--repeats 2] [--geometry plane] [--ell-ec 0.1]
+[--goal energy|theta_L|both]
 13-level equilibria at ell_ec = 0.1 (default) for Bo = 0, 1 and 10, the runs alternating (a shared
 machine's load then falls on all of them); the best wall time of each, its ratio to Bo = 0 (the
 number to compare: target < 1.3), the Newton iterations and factorisations, and the time spent
@@ -50,9 +51,9 @@ class DropTimer:
 
 
 def side_by_side(geometry: str, levels: int, repeats: int, bonds=(0.0, 1.0, 10.0),
-                 ell_ec: float = 0.1) -> None:
+                 ell_ec: float = 0.1, goal: str = "energy") -> None:
     timer = DropTimer()
-    ro = RefineOptions(levels=levels)
+    ro = RefineOptions(levels=levels, goal=goal)
     best: dict[float, float] = {}
     cpu: dict[float, float] = {}
     last, drop = {}, {}
@@ -65,8 +66,8 @@ def side_by_side(geometry: str, levels: int, repeats: int, bonds=(0.0, 1.0, 10.0
             # CPU time of this process (all its threads): less sensitive to other jobs
             cpu[bo] = min(cpu.get(bo, math.inf), time.process_time() - c)
             drop[bo] = timer.reset()
-    print(f"\n## gravity, {geometry}, {levels} levels, ell_ec = {ell_ec:g} (best of {repeats}, "
-          f"alternating)\n")
+    print(f"\n## gravity, {geometry}, {levels} levels, ell_ec = {ell_ec:g}, refinement for "
+          f"{goal} (best of {repeats}, alternating)\n")
     print("| Bo | s | ratio | CPU s | CPU ratio | dofs | Newton its | Jacobians | drop solves | "
           "drop s | theta_L [deg] | apex height [R] | volume | ridge height [R] |\n|" + "---|" * 14)
     for bo, r in last.items():
@@ -138,6 +139,8 @@ def main() -> None:
     ap.add_argument("--model", choices=("macro", "meso"), default="macro")
     ap.add_argument("--ell-ec", type=float, nargs="+", default=[0.1],
                     help="softnesses gamma_LV / (G R), one table each")
+    ap.add_argument("--goal", choices=("energy", "theta_L", "both"), default="energy",
+                    help="what the refinement indicator estimates (RefineOptions.goal)")
     a = ap.parse_args()
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, load "
           f"{os.getloadavg()[0]:.1f} (shared: compare the ratios, not the seconds)")
@@ -146,7 +149,8 @@ def main() -> None:
             if a.model == "meso":
                 meso_side_by_side(g, a.repeats, tuple(a.bonds), ell_ec)
             else:
-                side_by_side(g, a.levels, a.repeats, tuple(a.bonds), ell_ec)
+                for goal in (("energy", "theta_L") if a.goal == "both" else (a.goal,)):
+                    side_by_side(g, a.levels, a.repeats, tuple(a.bonds), ell_ec, goal)
 
 
 if __name__ == "__main__":

@@ -9,11 +9,15 @@ import math
 import numpy as np
 import pytest
 
+from softwet.errors import ParameterError
 from softwet.io.netcdf import read_netcdf, write_netcdf
-from softwet.macro import RefineOptions, equilibrium
+from softwet.macro import RefineOptions, chain, equilibrium
+from softwet.macro.equilibria import MacroSolver
 from softwet.macro.mesh import contact_neighbours
 from softwet.macro.model import NUMBERS
+from softwet.macro.params import NEWTON, MacroParams
 from softwet.macro.refine import element_sums, embed, h1_embed
+from softwet.macro.solver import csr, jacobian
 
 
 def test_embedding_equals_interpolation_on_a_refined_mesh():
@@ -95,3 +99,80 @@ def test_graded_start_mesh_resolves_the_contact_line_and_converges_to_the_same_s
     d = 8.0 / 48 / 2**5                       # the uniform run's contact-line elements
     assert abs(graded.theta_L_deg - uniform.theta_L_deg) < 6 * d / case["ell_ec"] * 1.5
     assert abs(graded.ridge_height / uniform.ridge_height - 1) < 2e-3
+
+
+# -- refinement for theta_L (RefineOptions.goal) ------------------------------------------------
+
+def _solved(ell_ec: float = 0.2, **kw) -> MacroSolver:
+    sol = MacroSolver(MacroParams().with_(ell_ec=ell_ec, gamma_SV1=1.0, lam_inf=1.2, **kw),
+                      RefineOptions(levels=0), NEWTON)
+    sol.solve(ell_ec)
+    return sol
+
+
+@pytest.mark.parametrize("backend", ["pardiso", "fallback"])
+def test_transposed_bordered_solve_inverts_the_transposed_jacobian(backend, monkeypatch):
+    """With PARDISO (iparm[11] = 2) and with the fallback where MKL is missing (NGSolve's
+    UMFPACK for the bordering, scipy's SuperLU for the transposed solve)."""
+    from softwet.macro import solver
+
+    if backend == "fallback":
+        monkeypatch.setattr(solver, "pypardiso", None)
+    elif solver.pypardiso is None:
+        pytest.skip("pypardiso (MKL) is not installed on this platform")
+    sol = _solved(bond=1.0, geometry="axisymmetric")    # seven bordered scalars
+    J = jacobian(sol.model, sol.gf)
+    A = csr(sol.model.form.mat)
+    free = np.flatnonzero(sol.model.free_mask())
+    g = np.zeros(J.n)
+    g[free] = np.random.default_rng(2).standard_normal(free.size)
+    z = J.solve_transposed(g)
+    assert np.all(z[~sol.model.free_mask()] == 0)
+    Aff = A[free][:, free]
+    assert np.max(np.abs(Aff.T @ z[free] - g[free])) < 1e-8 * np.max(np.abs(g))
+
+
+def test_dual_solution_is_the_sensitivity_of_theta_L():
+    """J^T z = e_theta makes z the derivative of theta_L with respect to the residual:
+    d theta_L / d G = -z . dR/dG, against central differences of two solves."""
+    sol = _solved(bond=1.0, geometry="axisymmetric")
+    model, vec = sol.model, sol.gf.vec
+    z = jacobian(model, sol.gf).solve_transposed(
+        np.eye(model.fes.ndof)[model.number_dofs()[0]])
+    G, eps = model.G.Get(), 1e-5
+    res = vec.CreateVector()
+    dR = []
+    for s in (1, -1):
+        model.G.Set(G * (1 + s * eps))
+        model.apply(vec, res)
+        dR.append(res.FV().NumPy().copy())
+    model.G.Set(G)
+    dR_dG = (dR[0] - dR[1]) / (2 * eps * G)
+    predicted = -z @ dR_dG
+    theta = []
+    for s in (1, -1):    # G = gamma_LV / ell_ec
+        sol.solve(0.2 / (1 + s * eps))
+        theta.append(model.numbers(sol.gf)["theta"])
+    measured = (theta[0] - theta[1]) / (2 * eps * G)
+    assert predicted == pytest.approx(measured, rel=1e-6)
+
+
+def test_goal_theta_L_reaches_the_energy_meshs_angle_with_far_fewer_dofs():
+    """Under gravity the energy-norm indicator refines the far field of the drop's weight; the
+    dual-weighted one does not, and theta_L agrees within the discretisation error
+    (docs/macro.md, Refinement for theta_L)."""
+    kw = dict(ell_ec=0.1, geometry="axisymmetric", bond=10.0)
+    energy = equilibrium(**kw)
+    goal = equilibrium(**kw, refine_opts=RefineOptions(goal="theta_L"))
+    assert goal.dofs < 0.4 * energy.dofs
+    assert goal.theta_L_deg == pytest.approx(energy.theta_L_deg, abs=3e-5)
+    assert goal.ridge_height == pytest.approx(energy.ridge_height, rel=1e-4)
+    assert goal.volume == pytest.approx(energy.volume, rel=1e-4)
+
+
+def test_goal_theta_L_with_a_prescribed_angle_or_in_a_chain_is_refused():
+    with pytest.raises(ParameterError, match="goal"):
+        equilibrium(ell_ec=0.2, prescribed_angle=30.0,
+                    refine_opts=RefineOptions(goal="theta_L", levels=1))
+    with pytest.raises(ParameterError, match="goal.*chain"):
+        chain(ell_ec_values=[0.1, 0.2], refine_opts=RefineOptions(goal="theta_L", levels=1))

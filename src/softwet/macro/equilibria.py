@@ -24,12 +24,13 @@ from softwet.macro.model import MacroModel
 from softwet.macro.params import NEWTON, MacroParams, RefineOptions
 from softwet.macro.refine import (
     contact_line_elements,
+    goal_weights,
     indicators,
     refine,
     start_mesh,
     symmetrise,
 )
-from softwet.macro.solver import newton
+from softwet.macro.solver import BorderedSolver, jacobian, newton
 from softwet.physics.surface import check_admissible
 from softwet.solvers import NewtonOptions, NewtonStats
 
@@ -73,6 +74,10 @@ class MacroSolver:
     def __init__(self, params: MacroParams, refine_opts: RefineOptions | None = None,
                  newton_opts: NewtonOptions | None = None) -> None:
         refine_opts, newton_opts = _options(refine_opts, newton_opts)
+        if refine_opts.goal == "theta_L" and params.prescribed_angle is not None:
+            raise ParameterError("goal", refine_opts.goal, "'energy' where the angle is prescribed",
+                                 f"prescribed_angle = {params.prescribed_angle}: theta_L is "
+                                 "then not computed")
         self.params, self.refine_opts, self.newton_opts = params, refine_opts, newton_opts
         self.mesh = start_mesh(params, refine_opts)   # checks the resolution first
         self.model = MacroModel(self.mesh, params)
@@ -250,11 +255,24 @@ class MacroSolver:
         if geometric:
             self.refinements += 1
             return refine(self.mesh, contact_line_elements(self.mesh).astype(float), 0.5)
+        ro = self.refine_opts
         eta = indicators(self.model, self.enriched, self.gf, self.gf3)
+        fraction = ro.fraction
+        if ro.goal == "theta_L" and self.model.mu_active.Get() > 0:
+            # the share of the error in theta_L: residual times dual weight (not squared)
+            eta = np.sqrt(eta) * goal_weights(self.model, self._current_jacobian())
+            fraction = ro.goal_fraction
         if self.params.full_domain:
             eta = symmetrise(self.mesh, eta)
         self.refinements += 1
-        return refine(self.mesh, eta, self.refine_opts.fraction)
+        return refine(self.mesh, eta, fraction)
+
+    def _current_jacobian(self) -> BorderedSolver:
+        """The factorisation Newton kept, if it is of this mesh (a solve that started converged
+        keeps none), else one at the current state."""
+        if self._jacobian and self._jacobian[0].n == self.model.fes.ndof:
+            return self._jacobian[0]
+        return jacobian(self.model, self.gf)
 
     def _limited(self, res: MacroEquilibrium, level: int, err: ConvergenceError
                  ) -> MacroEquilibrium:
@@ -660,6 +678,10 @@ def chain(params: MacroParams | None = None, ell_ec_values: Sequence[float] | No
     params = (params or MacroParams()).with_(**changes) if changes else (params or MacroParams())
     values = list(ell_ec_values if ell_ec_values is not None else np.geomspace(1e-3, 1e2, 11))
     ro, no = _options(refine_opts, newton_opts)
+    if ro.goal == "theta_L" and len(values) > 1:
+        raise ParameterError("goal", ro.goal, "'energy' in a chain", "a chain refines its mesh "
+                             "at the first point and keeps it: a mesh aimed at theta_L there "
+                             "misses it at the other stiffnesses (docs/macro.md, Solver)")
     solver = MacroSolver(params.with_(ell_ec=values[0]), ro, no)
     points: list[MacroEquilibrium] = []
 

@@ -103,8 +103,12 @@ def contact_neighbours(mesh: ng.Mesh, R: float = 1.0) -> tuple[float, float]:
     return float(top[k] - top[k - 1]), float(top[k + 1] - top[k])
 
 
+def element_sizes(mesh: ng.Mesh) -> np.ndarray:
+    """Longest edge of each triangle, in element order."""
+    v = vertices(mesh)[element_vertices(mesh)]
+    return np.linalg.norm(v - np.roll(v, 1, axis=1), axis=2).max(axis=1)
+
+
 def min_element_size(mesh: ng.Mesh) -> float:
     """Smallest longest-edge of the triangles."""
-    v = vertices(mesh)[element_vertices(mesh)]
-    edges = np.linalg.norm(v - np.roll(v, 1, axis=1), axis=2)
-    return float(edges.max(axis=1).min())
+    return float(element_sizes(mesh).min())

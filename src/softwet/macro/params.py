@@ -114,8 +114,11 @@ class RefineOptions:
 
     ``nx`` elements across the width (48 on 8R in the paper); each level halves the smallest
     elements, so 13 levels reach about 2R x 1e-5 at the contact lines. Elements whose residual
-    indicator exceeds ``fraction`` times the largest are refined. ``min_element``, if given, is
-    the element size (units of R) the user needs; too few levels for it is an error.
+    indicator exceeds ``fraction`` times the largest are refined; with ``goal = "theta_L"``, those
+    whose dual-weighted share of the error in theta_L exceeds ``goal_fraction`` times the
+    largest (refine.goal_weights; on levels that hold the angle, the energy indicator).
+    ``min_element``, if given, is the element size (units of R) the user needs; too few levels
+    for it is an error.
 
     theta_L converges to first order in the contact-line element size d, with an error of about
     6 d / ell_ec degrees (measured, docs/macro.md), so stiff substrates get extra levels until
@@ -143,6 +146,12 @@ class RefineOptions:
                         "smallest elements)", lo=0, hi=30)
     fraction: float = param(0.15, "refine the elements whose indicator exceeds FRACTION times "
                             "the largest", lo=0, hi=1, lo_open=True, hi_open=True)
+    goal: str = param("energy", "what the indicator estimates: the error in the energy norm, "
+                      "or that in theta_L (dual-weighted; docs/macro.md, Refinement for theta_L)",
+                      choices=("energy", "theta_L"))
+    goal_fraction: float = param(0.01, "with --goal theta_L: refine the elements whose estimated "
+                                 "share of the error in theta_L exceeds GOAL_FRACTION times the "
+                                 "largest", lo=0, hi=1, lo_open=True, hi_open=True)
     nx: int = param(48, "start-mesh elements across the width", lo=4, hi=2000)
     min_element: float | None = param(None, "element size [R] the levels must reach (too few "
                                       "levels is an error)", lo=0, lo_open=True)

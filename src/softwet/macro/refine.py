@@ -15,9 +15,10 @@ import numpy as np
 import scipy.sparse as sps
 
 from softwet.macro.grid import AXISYMMETRIC_FAR_FIELD
-from softwet.macro.mesh import element_vertices, layer_mesh, structured_mesh, vertices
+from softwet.macro.mesh import element_sizes, element_vertices, layer_mesh, structured_mesh, vertices
 from softwet.macro.model import MacroModel, parallel
 from softwet.macro.params import MacroParams, RefineOptions
+from softwet.macro.solver import BorderedSolver
 
 
 def h1_embed(lo: np.ndarray, hi: np.ndarray, nv: int, order: int) -> None:
@@ -87,6 +88,28 @@ def indicators(model: MacroModel, enriched: MacroModel, gf: ng.GridFunction,
     return element_sums(enriched.fes, model.mesh, r2)
 
 
+def goal_weights(model: MacroModel, J: BorderedSolver) -> np.ndarray:
+    """Dual weights of the goal theta_L (RefineOptions.goal), one per element:
+    h_T times the root-mean-square gradient of the dual displacement z_u on T.
+
+    The dual solution z solves J^T z = e_theta with the Jacobian J of the converged level
+    (the factors Newton kept: one transposed solve); z_u is how a load on the substrate moves
+    theta_L. Weighting the residual with the local interpolation error of z, h_T |grad z|,
+    is the dual-weighted residual estimate of the error in theta_L (Becker and Rannacher's
+    approximate weights): elements far from the contact line, whose residual does not reach
+    theta_L, are left alone. Under gravity these are the far field of the drop's weight,
+    which the energy-norm indicator refines (docs/macro.md, Refinement for theta_L)."""
+    mesh = model.mesh
+    g = np.zeros(J.n)
+    g[model.number_dofs()[0]] = 1.0
+    z = ng.GridFunction(model.fes)
+    z.vec.FV().NumPy()[:] = J.solve_transposed(g)
+    zu = z.components[0]
+    grad2 = ng.Integrate(ng.InnerProduct(ng.Grad(zu), ng.Grad(zu)), mesh, element_wise=True)
+    area = ng.Integrate(ng.CF(1.0), mesh, element_wise=True)
+    return element_sizes(mesh) * np.sqrt(grad2.NumPy() / area.NumPy())
+
+
 def symmetrise(mesh: ng.Mesh, eta: np.ndarray) -> np.ndarray:
     """max(eta(T), eta(mirror T)) on the full domain, so that marking keeps the mirror symmetry."""
     c = vertices(mesh)[element_vertices(mesh)].mean(axis=1)
@@ -117,7 +140,7 @@ def grade_towards_contact_lines(mesh: ng.Mesh, grade: float, h_cl: float, full_d
     number of bisection sweeps. The full domain keeps its mirror symmetry."""
     for sweep in range(64):
         v = vertices(mesh)[element_vertices(mesh)]
-        h = np.linalg.norm(v - np.roll(v, 1, axis=1), axis=2).max(axis=1)
+        h = element_sizes(mesh)
         d = np.hypot(np.abs(v[..., 0]) - R, v[..., 1]).min(axis=1)
         mark = (h > np.maximum(h_cl, grade * d) * (1 + 1e-9)).astype(float)
         if not mark.any():

@@ -28,6 +28,7 @@ import time
 import ngsolve as ng
 import numpy as np
 import scipy.sparse as sps
+import scipy.sparse.linalg as spla
 
 from softwet.errors import ConvergenceError
 from softwet.macro.model import MacroModel
@@ -124,8 +125,13 @@ class Pardiso:
             self._call(11, empty)
             self._call(22, empty)
 
-    def solve(self, b: np.ndarray) -> np.ndarray:
-        return np.ascontiguousarray(self._call(33, np.asfortranarray(b)))
+    def solve(self, b: np.ndarray, transposed: bool = False) -> np.ndarray:
+        """K^-1 b, or K^-T b (the same factors: iparm[11] = 2)."""
+        self.handle.iparm[11] = 2 if transposed else 0
+        try:
+            return np.ascontiguousarray(self._call(33, np.asfortranarray(b)))
+        finally:
+            self.handle.iparm[11] = 0
 
 
 _PARDISO: list[Pardiso] = []
@@ -182,11 +188,13 @@ class BorderedSolver:
             self.KinvB[:, live] = self._solve_K(B[:, live])
         self.S = self.D - self.C @ self.KinvB         # Schur complement on the scalars
 
-    def _solve_K(self, rhs: np.ndarray) -> np.ndarray:
+    def _solve_K(self, rhs: np.ndarray, transposed: bool = False) -> np.ndarray:
         if pypardiso is not None:
             if self._lu.K is not self.K:  # the process's PARDISO has factorised another matrix since
                 self._lu.factorize(self.K, self.G)
-            return self._lu.solve(rhs)
+            return self._lu.solve(rhs, transposed)
+        if transposed:  # NGSolve's inverse has no transposed solve: scipy's SuperLU (rare path)
+            return spla.splu(self.K.tocsc()).solve(rhs, trans="T")
         out = np.empty_like(rhs)
         v, x = self._mat.CreateColVector(), self._mat.CreateColVector()
         cols = rhs.reshape(rhs.shape[0], -1)
@@ -206,6 +214,29 @@ class BorderedSolver:
         z[self.nums] = dn
         return z
 
+    def solve_transposed(self, g: np.ndarray) -> np.ndarray:
+        """J^-T g (a dual solution: J^T z = dQ/dx for a goal Q, RefineOptions.goal).
+
+        J^T = [[K^T, C^T], [B^T, D^T]] with the Schur complement S^T on the scalars:
+        S^T z_n = g_n - (K^-1 B)^T g_b, then K^T z_b = g_b - C^T z_n."""
+        bulk = self.bulk
+        zn = np.linalg.solve(self.S.T, g[self.nums] - self.KinvB.T @ g[bulk])
+        z = np.zeros(self.n)
+        z[bulk] = self._solve_K(g[bulk] - self.C.T @ zn, transposed=True)
+        z[self.nums] = zn
+        return z
+
+
+def jacobian(model: MacroModel, gf: ng.GridFunction, mask: np.ndarray | None = None
+             ) -> BorderedSolver:
+    """The factorised Jacobian of ``model`` at the state ``gf`` (which has a drop shape);
+    ``mask``: model.free_mask(), if the caller has it."""
+    model.update_load(_numpy(gf.vec))
+    model.linearize(gf.vec)
+    mat = model.form.mat
+    return BorderedSolver(csr(mat), model.free_mask() if mask is None else mask,
+                          model.number_dofs(), mat, model.fes.FreeDofs(), model.G.Get())
+
 
 @serial_openblas
 def newton(model: MacroModel, gf: ng.GridFunction, opts: NewtonOptions, label: str = "",
@@ -223,10 +254,7 @@ def newton(model: MacroModel, gf: ng.GridFunction, opts: NewtonOptions, label: s
     leaving ``gf`` at the last iterate.
     """
     t0 = time.perf_counter()
-    a, fes = model.form, model.fes
-    free = fes.FreeDofs()
     mask = model.free_mask()
-    nums = model.number_dofs()
     res = gf.vec.CreateVector()
     trial = gf.vec.CreateVector()
     stats = NewtonStats()
@@ -242,11 +270,9 @@ def newton(model: MacroModel, gf: ng.GridFunction, opts: NewtonOptions, label: s
         r[~mask] = 0.0
         return r, float(np.linalg.norm(r)) if np.all(np.isfinite(r)) else float("inf")
 
-    def jacobian() -> BorderedSolver:
-        model.update_load(_numpy(gf.vec))   # the state has a drop shape: it was accepted
-        model.linearize(gf.vec)
+    def fresh_jacobian() -> BorderedSolver:
         stats.jacobians += 1
-        return BorderedSolver(csr(a.mat), mask, nums, a.mat, free, model.G.Get())
+        return jacobian(model, gf, mask)
 
     r, rn = residual(gf.vec)
     stats.residuals.append(rn)
@@ -259,7 +285,7 @@ def newton(model: MacroModel, gf: ng.GridFunction, opts: NewtonOptions, label: s
             if max_jacobians is not None and stats.jacobians >= max_jacobians:
                 raise ConvergenceError(f"Newton{label} did not converge with {max_jacobians} "
                                        f"Jacobians", stats.residuals)
-            J = jacobian()
+            J = fresh_jacobian()
             if keep is not None:
                 keep[:] = [J]
         dz = J.solve(r)
