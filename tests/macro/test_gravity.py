@@ -165,11 +165,11 @@ def test_outputs_and_newton_with_gravity(geometry):
 
 def test_chain_with_gravity_warm_starts_to_the_direct_solve():
     """A stiffness chain under gravity (warm starts through the drop solver's start shape)
-    ends where a direct solve on the same levels does."""
-    ro = RefineOptions(levels=1, ell_resolution=0)
+    ends where a direct solve on the same levels (and the chain's energy indicator) does."""
+    ro = RefineOptions(levels=1, ell_resolution=0, goal="energy")
     ch = chain(ell_ec_values=[0.3, 0.1], bond=1.0, refine_opts=ro)
     assert [p.ell_ec for p in ch.points] == [0.3, 0.1]
-    direct = _solve("plane", 1.0)
+    direct = equilibrium(geometry="plane", bond=1.0, refine_opts=ro)
     assert ch.points[-1].theta_L_deg == pytest.approx(direct.theta_L_deg, abs=1e-6)
     assert ch.points[-1].apex_height == pytest.approx(direct.apex_height, rel=1e-6)
     assert ch.points[0].apex_height < direct.apex_height     # softer: the drop sinks deeper

@@ -162,8 +162,9 @@ def test_goal_theta_L_reaches_the_energy_meshs_angle_with_far_fewer_dofs():
     dual-weighted one does not, and theta_L agrees within the discretisation error
     (docs/macro.md, Refinement for theta_L)."""
     kw = dict(ell_ec=0.1, geometry="axisymmetric", bond=10.0)
-    energy = equilibrium(**kw)
-    goal = equilibrium(**kw, refine_opts=RefineOptions(goal="theta_L"))
+    energy = equilibrium(**kw, refine_opts=RefineOptions(goal="energy"))
+    goal = equilibrium(**kw)    # the default, "auto": theta_L for one equilibrium
+    assert goal.to_xarray().attrs["refine_goal"] == "theta_L"
     assert goal.dofs < 0.4 * energy.dofs
     assert goal.theta_L_deg == pytest.approx(energy.theta_L_deg, abs=3e-5)
     assert goal.ridge_height == pytest.approx(energy.ridge_height, rel=1e-4)
@@ -176,3 +177,14 @@ def test_goal_theta_L_with_a_prescribed_angle_or_in_a_chain_is_refused():
                     refine_opts=RefineOptions(goal="theta_L", levels=1))
     with pytest.raises(ParameterError, match="goal.*chain"):
         chain(ell_ec_values=[0.1, 0.2], refine_opts=RefineOptions(goal="theta_L", levels=1))
+
+
+def test_auto_goal_is_energy_where_the_mesh_is_kept_or_the_angle_prescribed():
+    ro = RefineOptions()
+    assert ro.goal == "auto"
+    assert ro.for_mesh(False, False).goal == "theta_L"
+    assert ro.for_mesh(True, False).goal == "energy"
+    assert ro.for_mesh(False, True).goal == "energy"
+    assert RefineOptions(goal="energy").for_mesh(False, False).goal == "energy"
+    res = chain(ell_ec_values=[0.2, 0.3], refine_opts=RefineOptions(levels=1))
+    assert {p.refine_opts.goal for p in res.points} == {"energy"}

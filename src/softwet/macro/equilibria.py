@@ -74,10 +74,8 @@ class MacroSolver:
     def __init__(self, params: MacroParams, refine_opts: RefineOptions | None = None,
                  newton_opts: NewtonOptions | None = None) -> None:
         refine_opts, newton_opts = _options(refine_opts, newton_opts)
-        if refine_opts.goal == "theta_L" and params.prescribed_angle is not None:
-            raise ParameterError("goal", refine_opts.goal, "'energy' where the angle is prescribed",
-                                 f"prescribed_angle = {params.prescribed_angle}: theta_L is "
-                                 "then not computed")
+        # a solver's mesh serves one equilibrium unless a chain made "auto" concrete already
+        refine_opts = refine_opts.for_mesh(False, params.prescribed_angle is not None)
         self.params, self.refine_opts, self.newton_opts = params, refine_opts, newton_opts
         self.mesh = start_mesh(params, refine_opts)   # checks the resolution first
         self.model = MacroModel(self.mesh, params)
@@ -353,7 +351,9 @@ class MacroSolver:
         """Warm start: converge at ``ell_ec`` on the current mesh from the current state, then
         refine until the contact-line elements resolve ell_ec (RefineOptions.ell_resolution,
         up to max_levels); returns the step's statistics. ``result()`` then describes it.
-        ``fallbacks``: as in ``solve``."""
+        ``fallbacks``: as in ``solve``. A solver that steps keeps its mesh across stiffnesses:
+        build it with ``refine_opts.for_mesh(True, ...)`` (the energy indicator), as ``chain``
+        does."""
         ro = self.refine_opts
         t0 = time.perf_counter()
         angle = self.choose_angle_mode(ell_ec)
@@ -678,10 +678,7 @@ def chain(params: MacroParams | None = None, ell_ec_values: Sequence[float] | No
     params = (params or MacroParams()).with_(**changes) if changes else (params or MacroParams())
     values = list(ell_ec_values if ell_ec_values is not None else np.geomspace(1e-3, 1e2, 11))
     ro, no = _options(refine_opts, newton_opts)
-    if ro.goal == "theta_L" and len(values) > 1:
-        raise ParameterError("goal", ro.goal, "'energy' in a chain", "a chain refines its mesh "
-                             "at the first point and keeps it: a mesh aimed at theta_L there "
-                             "misses it at the other stiffnesses (docs/macro.md, Solver)")
+    ro = ro.for_mesh(len(values) > 1, params.prescribed_angle is not None)
     solver = MacroSolver(params.with_(ell_ec=values[0]), ro, no)
     points: list[MacroEquilibrium] = []
 

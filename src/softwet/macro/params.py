@@ -117,6 +117,9 @@ class RefineOptions:
     indicator exceeds ``fraction`` times the largest are refined; with ``goal = "theta_L"``, those
     whose dual-weighted share of the error in theta_L exceeds ``goal_fraction`` times the
     largest (refine.goal_weights; on levels that hold the angle, the energy indicator).
+    ``goal = "auto"`` (the default) is "theta_L" for a mesh that serves one equilibrium whose
+    angle is computed, and "energy" (the paper's residual-based indicator) for a mesh kept
+    across stiffnesses (``chain``) or with a prescribed angle (``for_mesh``).
     ``min_element``, if given, is the element size (units of R) the user needs; too few levels
     for it is an error.
 
@@ -146,10 +149,11 @@ class RefineOptions:
                         "smallest elements)", lo=0, hi=30)
     fraction: float = param(0.15, "refine the elements whose indicator exceeds FRACTION times "
                             "the largest", lo=0, hi=1, lo_open=True, hi_open=True)
-    goal: str = param("energy", "what the indicator estimates: the error in the energy norm, "
-                      "or that in theta_L (dual-weighted; docs/macro.md, Refinement for theta_L)",
-                      choices=("energy", "theta_L"))
-    goal_fraction: float = param(0.01, "with --goal theta_L: refine the elements whose estimated "
+    goal: str = param("auto", "what the indicator estimates: the error in the energy norm, "
+                      "or that in theta_L (dual-weighted; docs/macro.md, Refinement for "
+                      "theta_L); auto: theta_L for one equilibrium, energy for a chain or a "
+                      "prescribed angle", choices=("auto", "energy", "theta_L"))
+    goal_fraction: float = param(0.01, "with the goal theta_L: refine the elements whose estimated "
                                  "share of the error in theta_L exceeds GOAL_FRACTION times the "
                                  "largest", lo=0, hi=1, lo_open=True, hi_open=True)
     nx: int = param(48, "start-mesh elements across the width", lo=4, hi=2000)
@@ -180,6 +184,22 @@ class RefineOptions:
         if self.max_levels < self.levels:
             raise ParameterError("max_levels", self.max_levels,
                                  f"an integer >= levels = {self.levels}")
+
+    def for_mesh(self, kept: bool, prescribed_angle: bool) -> RefineOptions:
+        """These options with ``goal`` "auto" made concrete for a mesh that is ``kept`` across
+        stiffnesses (a chain) or not, with a prescribed angle or not; an explicit "theta_L"
+        where theta_L cannot be its goal is an error."""
+        if self.goal == "auto":
+            return replace(self, goal="energy" if kept or prescribed_angle else "theta_L")
+        if self.goal == "theta_L" and prescribed_angle:
+            raise ParameterError("goal", self.goal, "'energy' or 'auto' where the angle is "
+                                 "prescribed", "theta_L is then not computed")
+        if self.goal == "theta_L" and kept:
+            raise ParameterError("goal", self.goal, "'energy' or 'auto' in a chain", "a chain "
+                                 "refines its mesh at the first point and keeps it: a mesh "
+                                 "aimed at theta_L there misses it at the other stiffnesses "
+                                 "(docs/macro.md, Solver)")
+        return self
 
     def check_resolution(self, width: float, depth: float | None = None,
                          extent: float | None = None, full_domain: bool = False,

@@ -138,7 +138,8 @@ def macro_at_angle(theta: float, ell_lo: float, ell_hi: float, levels: int = 13,
 
     t0 = time.perf_counter()
     params = MacroParams().with_(**params_kw)
-    ro = RefineOptions(levels=levels, ell_resolution=ell_resolution)
+    ro = RefineOptions(levels=levels, ell_resolution=ell_resolution).for_mesh(  # kept, as in chain
+        True, params.prescribed_angle is not None)
     state: dict[str, Any] = {"solver": None}
 
     def theta_of(ell: float) -> float:
