@@ -1,7 +1,7 @@
 """Gravity in the neo-Hookean model (issue 14): its cost, side by side with Bo = 0.
 
 Run: python benchmarks/bench_gravity.py [--levels 13] [--repeats 2] [--geometry plane] [--ell-ec 0.1]
-[--goal energy|theta_L|both]
+[--goal auto|energy|theta_L|both]
 13-level equilibria at ell_ec = 0.1 (default) for Bo = 0, 1 and 10, the runs alternating (a shared
 machine's load then falls on all of them); the best wall time of each, its ratio to Bo = 0 (the
 number to compare: target < 1.3), the Newton iterations and factorisations, and the time spent
@@ -51,7 +51,7 @@ class DropTimer:
 
 
 def side_by_side(geometry: str, levels: int, repeats: int, bonds=(0.0, 1.0, 10.0),
-                 ell_ec: float = 0.1, goal: str = "energy") -> None:
+                 ell_ec: float = 0.1, goal: str = "auto") -> None:
     timer = DropTimer()
     ro = RefineOptions(levels=levels, goal=goal)
     best: dict[float, float] = {}
@@ -66,6 +66,7 @@ def side_by_side(geometry: str, levels: int, repeats: int, bonds=(0.0, 1.0, 10.0
             # CPU time of this process (all its threads): less sensitive to other jobs
             cpu[bo] = min(cpu.get(bo, math.inf), time.process_time() - c)
             drop[bo] = timer.reset()
+    goal = last[bonds[0]].refine_opts.goal      # "auto" made concrete by the solver
     print(f"\n## gravity, {geometry}, {levels} levels, ell_ec = {ell_ec:g}, refinement for "
           f"{goal} (best of {repeats}, alternating)\n")
     print("| Bo | s | ratio | CPU s | CPU ratio | dofs | Newton its | Jacobians | drop solves | "
@@ -81,13 +82,6 @@ def side_by_side(geometry: str, levels: int, repeats: int, bonds=(0.0, 1.0, 10.0
               f"{r.volume:.6f} | {r.ridge_height:.8f} |")
     for bo, r in last.items():   # where the extra dofs of a heavy drop come from
         print(f"\nBo = {bo:g}: dofs by level " + " ".join(str(s.dofs) for s in r.levels))
-    r0 = last[0.0] if 0.0 in last else None
-    if r0 is not None:   # the Bo = 0 volume's trapezoid against the exact depression integral
-        sol, th = r0._solver, math.radians(r0.theta_L_deg)
-        exact = (sol.params.geom.cap_volume(r0.r, th)
-                 + sol.model.wet_integrals(sol.gf)["depression"])
-        print(f"\nBo = 0 volume: {r0.volume:.8f} (trapezoid, as reported), {exact:.8f} (exact "
-              f"quadrature of the P2 surface, as at Bo > 0): {r0.volume / exact - 1:+.2e}")
 
 
 def meso_side_by_side(geometry: str, repeats: int, bonds=(0.0, 1.0, 10.0),
@@ -139,8 +133,9 @@ def main() -> None:
     ap.add_argument("--model", choices=("macro", "meso"), default="macro")
     ap.add_argument("--ell-ec", type=float, nargs="+", default=[0.1],
                     help="softnesses gamma_LV / (G R), one table each")
-    ap.add_argument("--goal", choices=("energy", "theta_L", "both"), default="energy",
-                    help="what the refinement indicator estimates (RefineOptions.goal)")
+    ap.add_argument("--goal", choices=("auto", "energy", "theta_L", "both"), default="auto",
+                    help="what the refinement indicator estimates (RefineOptions.goal; auto, "
+                    "the default, is theta_L for these single equilibria)")
     a = ap.parse_args()
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, load "
           f"{os.getloadavg()[0]:.1f} (shared: compare the ratios, not the seconds)")

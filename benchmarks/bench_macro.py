@@ -8,7 +8,8 @@ Run: python benchmarks/bench_macro.py [--quick]
      depth 8R -> 16R;
   5. a compressible substrate (issue 14, poisson = 0.3) side by side with the incompressible
      default: 13 levels at ell_ec = 0.1, gamma_SV1 = 1, lam_inf = 1.2, alternating runs; the
-     ratio of the times is the number to compare (target <= 1.5). Only this: --compressible.
+     ratio of the times is the number to compare (target <= 1.5), for nu = 0.45, 0.3 and 0.
+     Only this: --compressible.
 """
 
 from __future__ import annotations
@@ -34,26 +35,28 @@ def level_table(res) -> str:
     return "\n".join(rows)
 
 
-def compressible_side_by_side(levels: int = 13, repeats: int = 2) -> None:
-    """Issue 14: poisson = 0.3 against the incompressible default, each run ``repeats`` times,
-    alternating (a shared machine's load then falls on both); the best times and their ratio."""
+def compressible_side_by_side(levels: int = 13, repeats: int = 3,
+                              poissons: tuple[float, ...] = (0.5, 0.45, 0.3, 0.0)) -> None:
+    """Issue 14: compressible substrates against the incompressible default (the first of
+    ``poissons``), each run ``repeats`` times, alternating (a shared machine's load then falls
+    on all); the best times and their ratio."""
     kw = dict(ell_ec=0.1, gamma_SV1=1.0, lam_inf=1.2, refine_opts=RefineOptions(levels=levels))
     best: dict[float, float] = {}
     last = {}
     for _ in range(repeats):
-        for nu in (0.5, 0.3):
+        for nu in poissons:
             t = time.perf_counter()
             last[nu] = equilibrium(poisson=nu, **kw)
             best[nu] = min(best.get(nu, math.inf), time.perf_counter() - t)
-    print(f"\n## compressible (poisson = 0.3) vs incompressible, {levels} levels, ell_ec = 0.1, "
-          f"gamma_SV1 = 1, lam_inf = 1.2 (best of {repeats})\n")
-    print("| poisson | s | dofs | Newton its | theta_L [deg] | ridge height [R] | lam_SL | lam_SV |"
-          "\n|---|---|---|---|---|---|---|---|")
+    ref = best[poissons[0]]
+    print(f"\n## compressible vs incompressible, {levels} levels, ell_ec = 0.1, "
+          f"gamma_SV1 = 1, lam_inf = 1.2 (best of {repeats}, alternating)\n")
+    print("| poisson | s | / nu = 1/2 | dofs | Newton its | theta_L [deg] | ridge height [R] | "
+          "lam_SL | lam_SV |\n|---|---|---|---|---|---|---|---|---|")
     for nu, r in last.items():
         its = sum(s.newton_iterations for s in r.levels)
-        print(f"| {nu} | {best[nu]:.1f} | {r.dofs} | {its} | {r.theta_L_deg:.4f} | "
-              f"{r.ridge_height:.6f} | {r.lam_SL:.4f} | {r.lam_SV:.4f} |")
-    print(f"\ntime ratio compressible / incompressible: {best[0.3] / best[0.5]:.2f}")
+        print(f"| {nu} | {best[nu]:.2f} | {best[nu] / ref:.2f} | {r.dofs} | {its} | "
+              f"{r.theta_L_deg:.6f} | {r.ridge_height:.8f} | {r.lam_SL:.4f} | {r.lam_SV:.4f} |")
 
 
 def main(quick: bool = False, compressible: bool = False) -> None:

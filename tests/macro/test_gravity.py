@@ -113,13 +113,8 @@ def test_bond_zero_is_the_model_of_before_and_small_bond_continues_it(geometry):
             np.testing.assert_equal(zero.scalars[k], v, err_msg=k)   # NaN == NaN too
     tiny = _solve(geometry, 1e-9, levels=0)
     for k in ("theta_L_deg", "r", "ridge_height", "pressure", "apex_height", "lam_SL", "lam_SV",
-              "energy"):
+              "energy", "volume"):
         assert tiny.scalars[k] == pytest.approx(default.scalars[k], rel=1e-7, abs=1e-12), k
-    # the volume of Bo > 0 integrates the depression exactly (Bo = 0 keeps its trapezoid)
-    sol = default._solver
-    g, th = geometry_of(geometry), math.radians(default.theta_L_deg)
-    exact0 = g.cap_volume(default.r, th) + sol.model.wet_integrals(sol.gf)["depression"]
-    assert tiny.volume == pytest.approx(exact0, rel=1e-7)
 
 
 @pytest.mark.parametrize("geometry", GEOMETRIES)

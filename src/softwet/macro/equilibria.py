@@ -484,11 +484,8 @@ class MacroSolver:
         err = abs(free[-1] - free[-2]) if len(free) >= 2 else float("nan")
         r, th = q["r"], math.radians(q["theta_L_deg"])
         # the drop: a circular cap on the chord between the ridge tips, plus the liquid between
-        # the chord and the deformed wetted surface
-        wet = np.abs(prof["X"]) <= 1.0
-        x_wet, sink = prof["x"][wet], q["ridge_height"] - prof["xi"][wet]
-        volume = geom.cap_volume(r, th) + self.model.mirror * float(
-            np.trapezoid(sink * geom.measure(x_wet), x_wet))
+        # the chord and the deformed wetted surface (exactly integrated, as under gravity)
+        volume = geom.cap_volume(r, th) + self.model.wet_integrals(self.gf)["depression"]
         e_LV = s.gamma_LV * geom.cap_surface(r, th)
         flat = self.model.flat_energy()
         grav = self._gravity(q, r, th) if prm.bond > 0 else {}

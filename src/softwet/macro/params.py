@@ -153,7 +153,7 @@ class RefineOptions:
                       "or that in theta_L (dual-weighted; docs/macro.md, Refinement for "
                       "theta_L); auto: theta_L for one equilibrium, energy for a chain or a "
                       "prescribed angle", choices=("auto", "energy", "theta_L"))
-    goal_fraction: float = param(0.01, "with the goal theta_L: refine the elements whose estimated "
+    goal_fraction: float = param(0.03, "with the goal theta_L: refine the elements whose estimated "
                                  "share of the error in theta_L exceeds GOAL_FRACTION times the "
                                  "largest", lo=0, hi=1, lo_open=True, hi_open=True)
     nx: int = param(48, "start-mesh elements across the width", lo=4, hi=2000)
