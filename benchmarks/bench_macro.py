@@ -1,7 +1,9 @@
 """Benchmarks of the neo-Hookean model (issue 4); prints tables for docs/macro.md.
 
-Run: python benchmarks/bench_macro.py [--quick]
-  1. the paper's refinement (48 x 48 start, 13 levels) at ell_ec = 0.1: per-level statistics;
+Run: python benchmarks/bench_macro.py [--quick] [--goal auto|energy|theta_L]
+(``--goal energy``: the paper's mesh, that of docs/macro.md's level and validation tables; the
+default, auto, is the library's)
+  1. the refinement (48 x 48 start, 13 levels) at ell_ec = 0.1: per-level statistics;
   2. a rigid case (ell_ec = 1e-3): the levels added to resolve ell_ec at the contact line;
   3. a warm-started stiffness chain, 1e-3 .. 1e2, 11 points (fig:transition (b));
   4. the validation numbers: rigid limit for the 3 asymmetries x 2 prestretches, soft limit,
@@ -59,7 +61,7 @@ def compressible_side_by_side(levels: int = 13, repeats: int = 3,
               f"{r.theta_L_deg:.6f} | {r.ridge_height:.8f} | {r.lam_SL:.4f} | {r.lam_SV:.4f} |")
 
 
-def main(quick: bool = False, compressible: bool = False) -> None:
+def main(quick: bool = False, compressible: bool = False, goal: str = "auto") -> None:
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, python "
           f"{platform.python_version()}, OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}")
     levels = 6 if quick else 13
@@ -67,7 +69,7 @@ def main(quick: bool = False, compressible: bool = False) -> None:
         compressible_side_by_side(levels)
         return
     t = time.perf_counter()
-    res = equilibrium(ell_ec=0.1, refine_opts=RefineOptions(levels=levels))
+    res = equilibrium(ell_ec=0.1, refine_opts=RefineOptions(levels=levels, goal=goal))
     print(f"\n## ell_ec = 0.1, symmetric, lam_inf = 1: {time.perf_counter() - t:.1f} s in all\n")
     print(level_table(res))
     print(f"\nNeumann residual {res.neumann_residual:.2e}, area change "
@@ -75,7 +77,8 @@ def main(quick: bool = False, compressible: bool = False) -> None:
 
     t = time.perf_counter()
     res = equilibrium(ell_ec=1e-3, gamma_SV1=1.0, lam_inf=1.2,
-                      refine_opts=RefineOptions(levels=levels, max_levels=max(levels, 18)))
+                      refine_opts=RefineOptions(levels=levels, max_levels=max(levels, 18),
+                                                goal=goal))
     print(f"\n## ell_ec = 1e-3, gamma_SV1 = 3 gamma_SL1, lam_inf = 1.2: "
           f"{time.perf_counter() - t:.1f} s; Young {res.params.theta_Y_inf_deg:.4f} deg\n")
     print(level_table(res))
@@ -99,7 +102,8 @@ def main(quick: bool = False, compressible: bool = False) -> None:
     for ratio in (1 / 3, 1.0, 3.0):
         for lam in (1.0, 1.2):
             t = time.perf_counter()
-            r = equilibrium(ell_ec=1e-3, gamma_SV1=ratio / 3, lam_inf=lam)
+            r = equilibrium(ell_ec=1e-3, gamma_SV1=ratio / 3, lam_inf=lam,
+                            refine_opts=RefineOptions(goal=goal))
             print(f"| {ratio:.3g} | {lam} | {r.theta_L_deg:.4f} | {r.params.theta_Y_inf_deg:.4f} | "
                   f"{r.theta_L_deg - r.params.theta_Y_inf_deg:+.4f} | {r.lam_SL:.4f} | {r.lam_SV:.4f} | "
                   f"{r.neumann_residual:.1e} | {len(r.levels) - 1} | {time.perf_counter() - t:.1f} |")
@@ -110,7 +114,7 @@ def main(quick: bool = False, compressible: bool = False) -> None:
                       ("ell_ec = 0.1, depth 8R", dict(ell_ec=0.1)),
                       ("ell_ec = 0.1, depth 16R", dict(ell_ec=0.1, depth=16.0))):
         t = time.perf_counter()
-        r = equilibrium(**kw)
+        r = equilibrium(**kw, refine_opts=RefineOptions(goal=goal))
         print(f"| {label} | {r.theta_L_deg:.6f} | {r.ridge_height:.8f} | {r.dofs} | "
               f"{time.perf_counter() - t:.1f} |")
 
@@ -120,4 +124,6 @@ if __name__ == "__main__":
     ap.add_argument("--quick", action="store_true", help="6 levels and 4 chain points")
     ap.add_argument("--compressible", action="store_true",
                     help="only the compressible side by side (section 5)")
+    ap.add_argument("--goal", choices=("auto", "energy", "theta_L"), default="auto",
+                    help="the refinement goal of sections 1, 2 and 4 (RefineOptions.goal)")
     main(**vars(ap.parse_args()))

@@ -1,7 +1,9 @@
 """Issue 14: thin elastic layers in the neo-Hookean model; prints the tables of docs/macro.md
 ("Thin layers").
 
-Run: python benchmarks/bench_thin.py [--quick] [--repeat 2] [--skip-winkler]
+Run: python benchmarks/bench_thin.py [--quick] [--repeat 2] [--skip-winkler] [--goal energy]
+(``--goal energy``: the paper's mesh, that of docs/macro.md's tables before 2026-12-25; the
+default, auto, is the library's)
   1. the 13-level equilibrium (ell_ec = 0.1, gamma_SV1 = 3 gamma_SL1, lam_inf = 1.2, the case of
      bench_macro's side-by-side runs) at the default depth 8R and at 0.1R and 0.02R (and 0.02R
      on a 64R substrate), alternating, best of --repeat: the target is within 1.5 times the
@@ -33,9 +35,9 @@ RUNS = (("H = 8R (default)", dict()), ("H = 0.1R", dict(depth=0.1)),
         ("H = 0.02R", dict(depth=0.02)), ("H = 0.02R, W = 64R", dict(depth=0.02, width=64.0)))
 
 
-def side_by_side(levels: int, repeat: int) -> dict[str, object]:
+def side_by_side(levels: int, repeat: int, goal: str = "auto") -> dict[str, object]:
     """Each run ``repeat`` times, alternating (the shared machine's load falls on all)."""
-    ro = RefineOptions(levels=levels)
+    ro = RefineOptions(levels=levels, goal=goal)
     best: dict[str, float] = {}
     last = {}
     for _ in range(repeat):
@@ -56,7 +58,7 @@ def side_by_side(levels: int, repeat: int) -> dict[str, object]:
     return last
 
 
-def convergence(last: dict[str, object], levels: int) -> None:
+def convergence(last: dict[str, object], levels: int, goal: str = "auto") -> None:
     for label in ("H = 0.1R", "H = 0.02R"):
         print(f"\n## plane, {label}, by level\n")
         print(level_table(last[label]))
@@ -65,21 +67,21 @@ def convergence(last: dict[str, object], levels: int) -> None:
           "\n|---|---|---|---|---|---|---|")
     for depth in (0.1, 0.02):
         r = equilibrium(**CASE, depth=depth, geometry="axisymmetric",
-                        refine_opts=RefineOptions(levels=levels))
+                        refine_opts=RefineOptions(levels=levels, goal=goal))
         for a, b in zip(r.levels[-4:-1], r.levels[-3:], strict=True):
             print(f"| {depth} | {b.level} | {b.dofs} | {b.theta_L_deg:.6f} | "
                   f"{b.theta_L_deg - a.theta_L_deg:.1e} | {b.ridge_height:.8f} | "
                   f"{b.ridge_height - a.ridge_height:.1e} |")
 
 
-def winkler(levels: int) -> None:
+def winkler(levels: int, goal: str = "auto") -> None:
     """theta_L and ridge height / r of the neo-Hookean layer and of its Winkler model."""
     print(f"\n## neo-Hookean thin layer ({levels} levels) against the Winkler model of the same "
           "layer (fig:transition energies, symmetric, lam_inf = 1)\n")
     print("| ell_ec | H [R] | nu | kappa | kappa_t | Winkler length [R] | theta_L NH | "
           "theta_L meso | diff [deg] | ridge/r NH | ridge/r meso | ratio meso/NH |\n|"
           + "---|" * 12)
-    ro = RefineOptions(levels=levels)
+    ro = RefineOptions(levels=levels, goal=goal)
     for ell in (0.1, 1.0):
         for nu in (0.5, 0.3):
             for depth in (0.05, 0.1, 0.2):
@@ -95,16 +97,17 @@ def winkler(levels: int) -> None:
     print(f"\n(Young's angle theta_Y(lam_inf) = {young.params.theta_Y_inf_deg:.4f} deg)")
 
 
-def main(quick: bool = False, repeat: int = 2, skip_winkler: bool = False) -> None:
+def main(quick: bool = False, repeat: int = 2, skip_winkler: bool = False,
+         goal: str = "auto") -> None:
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, python "
           f"{platform.python_version()}, load {os.getloadavg()[0]:.2f} (a shared machine: "
           "times are inflated by the other jobs)")
     levels = 6 if quick else 13
     equilibrium(**CASE, refine_opts=RefineOptions(levels=1))          # warm-up: NGSolve, MKL
-    last = side_by_side(levels, repeat)
-    convergence(last, levels)
+    last = side_by_side(levels, repeat, goal)
+    convergence(last, levels, goal)
     if not skip_winkler:
-        winkler(6 if quick else 10)
+        winkler(6 if quick else 10, goal)
     print(f"\nload at the end {os.getloadavg()[0]:.2f}")
 
 
@@ -114,5 +117,7 @@ if __name__ == "__main__":
                     "Winkler table), for a check of the script")
     ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--skip-winkler", action="store_true", help="no meso comparison")
+    ap.add_argument("--goal", choices=("auto", "energy", "theta_L"), default="auto",
+                    help="the refinement goal (RefineOptions.goal)")
     a = ap.parse_args()
-    main(a.quick, a.repeat, a.skip_winkler)
+    main(a.quick, a.repeat, a.skip_winkler, a.goal)
