@@ -444,9 +444,11 @@ class MacroSolver:
             *XX.shape, 2)
         return {"grid_X": XX, "grid_Y": YY, "grid_x": XX + U[..., 0], "grid_y": YY + U[..., 1]}
 
-    def _gravity(self, q: dict[str, float], r: float, th: float) -> dict[str, Any]:
+    def _gravity(self, q: dict[str, float], r: float, th: float, wet: dict[str, float]
+                 ) -> dict[str, Any]:
         """The drop under gravity (bond > 0; docs/macro.md, Gravity): its shape at the converged
-        (theta_L, r) from softwet.macro.drop, on the contact line at y_cl = the ridge tip.
+        (theta_L, r) from softwet.macro.drop, on the contact line at y_cl = the ridge tip;
+        ``wet``: MacroModel.wet_integrals of the state.
 
         volume: the liquid above the contact-line level plus the depression below it (the
         cap's counterpart above); apex_height: y_cl + H; pressure: at the contact-line height;
@@ -454,7 +456,6 @@ class MacroSolver:
         over the liquid (y = 0 the undeformed surface). Profiles: the free surface drop_x,
         drop_y (plane: -r .. r; around an axis the meridian 0 .. r)."""
         shape = self.model.gravity.update(th, r, surface=True)
-        wet = self.model.wet_integrals(self.gf)
         y_cl, rho_g = q["ridge_height"], self.model.gravity.rho_g
         # int y dV: the part above the contact line, V (y_cl + H) - int z dV (z below the
         # apex), and below it int_y^y_cl y' dy' dA
@@ -485,10 +486,11 @@ class MacroSolver:
         r, th = q["r"], math.radians(q["theta_L_deg"])
         # the drop: a circular cap on the chord between the ridge tips, plus the liquid between
         # the chord and the deformed wetted surface (exactly integrated, as under gravity)
-        volume = geom.cap_volume(r, th) + self.model.wet_integrals(self.gf)["depression"]
+        wet = self.model.wet_integrals(self.gf)
+        volume = geom.cap_volume(r, th) + wet["depression"]
         e_LV = s.gamma_LV * geom.cap_surface(r, th)
         flat = self.model.flat_energy()
-        grav = self._gravity(q, r, th) if prm.bond > 0 else {}
+        grav = self._gravity(q, r, th, wet) if prm.bond > 0 else {}
         if grav:
             prof.update(grav.pop("profiles"))
             e_LV = grav.pop("energy_LV")
